@@ -1,0 +1,288 @@
+"""FAST-UAV (SizingLab) catalogue CSVs: motors, ESCs, batteries and APC propellers.
+
+The files are ``;``-separated; which table a file holds is decided from its header
+(the file names vary between SizingLab's repositories):
+
+- ``Motors_Data.csv`` -> ``motor``: only the vendor columns TYPE (vendor), Model,
+  Kv_rpm_v, Pole_number, Io_A (no-load current, voltage not stated), R_ohm, Mass_g,
+  Imax_A and Voltage (the rated voltage, LiPo-nominal: 11.1 V = 3S) are read. The
+  columns SizingLab computed (Kv_SI, No_s, Kt, torques, efficiency) and above all the
+  scaling-law estimates after the empty ``Estim -->`` column (Mass_SL_g,
+  Resistance_SL_ohm, Cf_SL_Nm) are model outputs, not data, and are never read.
+- ``ESC_data.csv`` -> ``esc``: I_max_A (continuous), Mass_g, V_max_V. Power_max_W is
+  I_max x V_max (derived) and has no column of its own.
+- ``Batteries_Data.csv`` (and droneapp-legacy's ``Batteries_Data_2.csv``, with
+  ``Brand`` for ``TYPE``) -> ``battery``: LiPo packs; cells in series =
+  round(Voltage_V / 3.7 V), in parallel from "2P" in the model name, else 1; capacity,
+  continuous and burst C ratings, mass. The files give no internal resistance.
+  Where the model is empty or only repeats the brand ("TATTU"), the model name is
+  built from the pack's values ("TATTU 1300mAh 3S1P 45C").
+- ``APC_propellers.csv`` and ``APC_propellers_MR.csv`` -> ``propeller``, read by the
+  APC product-list code (:func:`rotorbase.plugins.apc.product_list_rows`: bundles and
+  bulk packs left out and counted, per-propeller weight in ounces, price).
+  The MR file's static Ct/Cp are NOT turned into performance rows: they equal APC's
+  PER3 value at J = 0 of the prop's lowest-rpm block, which is 1,000, 2,000 or
+  3,000 rpm depending on the prop (checked on 10x4.5MR, 9x4.5MR, 8x4.5MR, 5x3E), so no
+  single stated speed would be right; the same numbers come with their true rpm
+  from APC's PER3 files (apc plugin) and from ``Propeller_Data.csv``.
+- ``Propeller_Data.csv`` -> ``prop_performance`` (APC MR computed data, measured=False).
+  The file states no rpm, but each 30-point block is one rpm of an APC PER3 table, and
+  V and J fix it: n = sum(V) / sum(J D) over the block, rounded to 100 rpm (every
+  block of the FAST-UAV file comes out at whole thousands, 1,000-13,000 rpm, as in
+  APC's tables). Model names are rebuilt APC-style from D and P/D: "10x4.5MR". Ct
+  and Cp are APC's; the Ct*/Cp* columns (SizingLab's normalisation) are not read.
+
+Cell counts from a voltage: ``max_cells`` of motors and ESCs is the largest LiPo count
+whose nominal voltage (3.7 V/cell) does not exceed the rated voltage, so maxon's 6 V
+windings get 1S, not an over-voltage 2S; ``max_voltage`` is the rated voltage as the
+file states it.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from rotorbase import units as u
+from rotorbase.errors import SourceFormatError
+
+from ._util import fmt_number, head_text, read_text, unique_models
+from .apc import csv_line_numbers, product_list_rows
+from .base import ReadResult, RowIssue, VendorPlugin
+
+#: Nominal LiPo cell voltage used by SizingLab to state pack and motor voltages [V].
+LIPO_NOMINAL = 3.7
+MPH = 0.44704  # m/s
+
+_MOTOR = ("Kv_rpm_v", "R_ohm", "Mass_g")
+_ESC = ("I_max_A", "V_max_V")
+_BATTERY = ("Voltage_V", "Capacity_mAh")
+_PERF = ("J_adv-ratio", "Ct", "Cp")
+_APC_MR = ("Product Name", "Ct_static")
+_APC = ("Product Name", "Diameter (METERS)")
+
+
+def table_of(header: str) -> str | None:
+    """Which FAST-UAV table a header line belongs to (None if none)."""
+    cols = {c.strip() for c in header.split(";")}
+    if all(c in cols for c in _MOTOR):
+        return "motors"
+    if all(c in cols for c in _ESC):
+        return "escs"
+    if all(c in cols for c in _BATTERY):
+        return "batteries"
+    if all(c in cols for c in _PERF):
+        return "performance"
+    if all(c in cols for c in _APC_MR):
+        return "apc_mr"
+    if all(c in cols for c in _APC):
+        return "apc"
+    return None
+
+
+def _num(df: pd.DataFrame, col: str) -> pd.Series:
+    if col not in df.columns:
+        return pd.Series(np.nan, index=df.index)
+    return pd.to_numeric(df[col].astype("str").str.strip().str.replace(",", ".", regex=False), errors="coerce")
+
+
+def _text(df: pd.DataFrame, col: str) -> pd.Series:
+    if col not in df.columns:
+        return pd.Series("", index=df.index, dtype="str")
+    return df[col].astype("str").str.strip().fillna("")
+
+
+def lipo_cells(voltage: pd.Series) -> pd.Series:
+    """Largest LiPo cell count whose nominal voltage does not exceed ``voltage`` [V]."""
+    cells = np.floor(voltage.to_numpy(dtype="float64") / LIPO_NOMINAL + 1e-6)
+    return pd.Series(cells, index=voltage.index).where(lambda c: c >= 1).astype("Int64")
+
+
+class FastUavPlugin(VendorPlugin):
+    """FAST-UAV / SizingLab catalogue CSVs (motors, ESCs, batteries, APC propellers)."""
+
+    name = "fastuav"
+    version = "1.0"
+    description = "FAST-UAV (SizingLab) catalogue CSVs: motors, ESCs, LiPo packs, APC propellers and performance"
+    kinds = ("motor", "esc", "battery", "propeller", "prop_performance")
+    patterns = ("Motors_Data*.csv", "ESC_data*.csv", "Batteries_Data*.csv", "APC_propellers*.csv", "Propeller_Data*.csv")
+
+    def sniff(self, path: Path) -> bool:
+        p = Path(path)
+        if p.suffix.lower() != ".csv":
+            return False
+        first = head_text(p, 4096).split("\n", 1)[0].strip("\r")
+        return ";" in first and table_of(first) is not None
+
+    def read(self, path: Path, *, vendor: str | None = None) -> ReadResult:
+        p = Path(path)
+        text = read_text(p)
+        header = text.split("\n", 1)[0]
+        table = table_of(header)
+        if table is None:
+            raise SourceFormatError(
+                f"{p.name}: the header is not one of the FAST-UAV catalogues (Motors_Data, ESC_data, "
+                f"Batteries_Data, APC_propellers, APC_propellers_MR, Propeller_Data); it starts "
+                f"{header[:80]!r}. Give the file to the plugin for its format, e.g. --plugin csv with a mapping"
+            )
+        try:
+            df = pd.read_csv(io.StringIO(text), sep=";", dtype="str", keep_default_na=False, na_values=[""])
+        except (pd.errors.ParserError, ValueError) as exc:
+            raise SourceFormatError(f"{p.name}: not a readable ';'-separated CSV ({exc})") from None
+        df.columns = [str(c).strip() for c in df.columns]
+        df = df.loc[~df.isna().all(axis=1)]
+        lines = csv_line_numbers(df.reset_index(drop=True)) if len(df) else np.empty(0, dtype=np.int64)
+        loc = pd.Series(np.char.add("line ", lines.astype(str)), index=df.index, dtype="str")
+        ref = f"FAST-UAV {p.name}"
+        return getattr(self, f"_{table}")(df, loc, ref, vendor)
+
+    # ------------------------------------------------------------------ tables
+
+    def _motors(self, df, loc, ref, vendor):
+        volt = _num(df, "Voltage")
+        kv = _num(df, "Kv_rpm_v")
+        out = pd.DataFrame(
+            {
+                "vendor": vendor or _text(df, "TYPE"),
+                "model": unique_models(_text(df, "Model"), fmt_number(kv, "rpm/V"), fmt_number(volt, "V")),
+                "kv": kv * u.KV_RPM_PER_V,
+                "mass": _num(df, "Mass_g") * u.GRAM,
+                "winding_resistance": _num(df, "R_ohm"),
+                "no_load_current": _num(df, "Io_A"),
+                "max_current": _num(df, "Imax_A"),
+                "max_voltage": volt,
+                "max_cells": lipo_cells(volt),
+                "poles": _num(df, "Pole_number").round().astype("Int64"),
+                "source_ref": ref + ": vendor data (SizingLab estimate columns not used)",
+                "source_row": loc,
+            }
+        )
+        notes = ["vendor columns only: SizingLab's computed columns and the scaling-law estimates after "
+                 "'Estim -->' (Mass_SL_g, Resistance_SL_ohm, Cf_SL_Nm) are model outputs and were not read"]
+        return ReadResult(tables={"motor": out.reset_index(drop=True)}, notes=notes)
+
+    def _escs(self, df, loc, ref, vendor):
+        volt = _num(df, "V_max_V")
+        imax = _num(df, "I_max_A")
+        out = pd.DataFrame(
+            {
+                "vendor": vendor or _text(df, "TYPE"),
+                "model": unique_models(_text(df, "Model"), fmt_number(imax, "A"), fmt_number(volt, "V")),
+                "continuous_current": imax,
+                "mass": _num(df, "Mass_g") * u.GRAM,
+                "max_voltage": volt,
+                "max_cells": lipo_cells(volt),
+                "source_ref": ref,
+                "source_row": loc,
+            }
+        )
+        notes = ["Power_max_W is I_max_A x V_max_V (derived), not read"]
+        return ReadResult(tables={"esc": out.reset_index(drop=True)}, notes=notes)
+
+    def _batteries(self, df, loc, ref, vendor):
+        brand = _text(df, "TYPE") if "TYPE" in df.columns else _text(df, "Brand")
+        model = _text(df, "Model")
+        volt = _num(df, "Voltage_V")
+        cap = _num(df, "Capacity_mAh")
+        c_cont = _num(df, "Discharge_Rate_C")
+        series = pd.Series(np.round(volt.to_numpy(dtype="float64") / LIPO_NOMINAL), index=df.index).astype("Int64")
+        par = pd.to_numeric(model.str.extract(r"(?i)(?:(?<=\dS)|(?<![0-9a-z]))(\d{1,2})P(?![a-z])", expand=False), errors="coerce")
+        par = par.fillna(1).astype("Int64")
+        generic = (model == "") | (model.str.lower() == brand.str.lower())
+        built = (brand + " " + fmt_number(cap) + "mAh " + series.astype("str") + "S" + par.astype("str") + "P "
+                 + fmt_number(c_cont) + "C")
+        model = model.where(~generic, built)
+        out = pd.DataFrame(
+            {
+                "vendor": vendor or brand,
+                "model": unique_models(model, fmt_number(_num(df, "Weight_g"), "g")),
+                "chemistry": "LiPo",
+                "series": series,
+                "parallel": par,
+                "capacity": cap * u.MAH,
+                "c_rating": c_cont,
+                "c_rating_burst": _num(df, "Max_Burst_Discharge_Rate_C"),
+                "mass": _num(df, "Weight_g") * u.GRAM,
+                "cell_nominal_voltage": volt / series.astype("float64"),
+                "source_ref": ref,
+                "source_row": loc,
+            }
+        )
+        notes = ["cells in series = round(Voltage_V / 3.7 V); parallel from 'nP' in the model, else 1; "
+                 "no internal resistance in the source"]
+        if generic.any():
+            notes.append(f"{int(generic.sum())} pack(s) had no model name of their own (empty or the brand); "
+                         f"named from brand, capacity, configuration and C rating")
+        return ReadResult(tables={"battery": out.reset_index(drop=True)}, notes=notes)
+
+    def _apc(self, df, loc, ref, vendor):
+        props, issues, notes = product_list_rows(df, loc, source_ref=ref + " (APC product list)", vendor=vendor)
+        return ReadResult(tables={"propeller": props}, issues=issues, notes=notes)
+
+    def _apc_mr(self, df, loc, ref, vendor):
+        props, issues, notes = product_list_rows(df, loc, source_ref=ref + " (APC multirotor list)", vendor=vendor)
+        n = int(_num(df, "Ct_static").notna().sum())
+        notes.append(
+            f"{n} static Ct/Cp pairs not ingested as prop_performance: the file states no rpm, and the values are "
+            f"APC's PER3 J=0 point at the prop's lowest tabulated rpm (1,000-3,000 rpm depending on the prop); "
+            f"ingest APC's PER3 files (apc plugin) or Propeller_Data.csv for them with their rpm"
+        )
+        return ReadResult(tables={"propeller": props}, issues=issues, notes=notes)
+
+    def _performance(self, df, loc, ref, vendor):
+        df = df.reset_index(drop=True)
+        loc = loc.reset_index(drop=True)
+        j = _num(df, "J_adv-ratio")
+        d_in = _num(df, "DIAMETER_IN")
+        beta = _num(df, "BETA")
+        kind = _text(df, "TYPE")
+        # A block is one rpm: it starts where J falls back or the propeller changes.
+        new = (j.diff() < 0) | (d_in != d_in.shift()) | (beta != beta.shift()) | (kind != kind.shift())
+        block = new.cumsum()
+        v = _num(df, "V_mph") * MPH
+        jd = j * d_in * u.INCH
+        moving = j > 0
+        sums = pd.DataFrame({"v": v.where(moving, 0.0), "jd": jd.where(moving, 0.0), "b": block}).groupby("b").sum()
+        rev_s = sums["v"] / sums["jd"].where(sums["jd"] > 0)
+        rpm = (rev_s * 60.0 / 100.0).round() * 100.0
+        rpm_row = block.map(rpm)
+        words = kind.str.split()
+        brand = words.str[0].fillna("")
+        series = words.str[1:].str.join(" ").fillna("")
+        pitch_in = (beta * d_in).round(1)
+        model = fmt_number(d_in) + "x" + fmt_number(pitch_in) + series.str.replace(" ", "", regex=False)
+        out = pd.DataFrame(
+            {
+                "vendor": vendor or brand.where(brand != "", "APC"),
+                "model": model,
+                "diameter": d_in * u.INCH,
+                "pitch": pitch_in * u.INCH,
+                "blade_count": 2,
+                "rotational_speed": rpm_row * u.RPM,
+                "advance_ratio": j,
+                "ct": _num(df, "Ct"),
+                "cp": _num(df, "Cp"),
+                "efficiency": _num(df, "Efficiency"),
+                "measured": False,
+                "source_ref": ref + ": APC computed data (rpm recovered from V and J)",
+                "source_row": loc,
+            }
+        )
+        whole = bool(np.all(np.mod(rpm.dropna(), 1000.0) == 0))
+        notes = [
+            f"{int(rpm.notna().sum())} rpm blocks; the file states no rpm, recovered per block as sum(V)/sum(J D), "
+            f"rounded to 100 rpm ({rpm.min():g}-{rpm.max():g} rpm"
+            + (", all whole thousands as in APC's PER3 tables)" if whole else ")"),
+            "APC predictions (vortex theory), measured=False; SizingLab's Ct*/Cp* columns not read",
+        ]
+        issues = []
+        unknown = rpm_row.isna().to_numpy()
+        if unknown.any():  # blocks with no moving point give no rpm: report, do not guess
+            issues = [RowIssue(s, "V_mph/J_adv-ratio", "", "parse", "no point with J > 0 in this block, so its rpm "
+                               "cannot be recovered; the point is left out", "prop_performance")
+                      for s in loc[unknown]]
+            out = out.loc[~unknown].reset_index(drop=True)
+        return ReadResult(tables={"prop_performance": out}, issues=issues, notes=notes)

@@ -1,0 +1,680 @@
+"""Component laws as data: what a law predicts, from what, in which form and units.
+
+A :class:`Law` is a frozen record: the catalog kind and rows it is fitted on, the target
+and feature columns (canonical catalog names, see :mod:`rotorbase.catalog.schema`), the
+functional form, the units the law is *written* in (the paper's g, W, ohm, A, mAh, inch)
+and, once known, its coefficients, fit statistics and validity domain. Evaluation is
+SI in and SI out; the conversion to the law's own units happens inside
+:meth:`Law.predict`.
+
+Forms (``x`` in the law's feature units, ``y`` in its target unit, ``kappa`` the
+technology factor):
+
+- ``linear``      ``y = kappa (intercept + sum_i slope_i x_i)``
+- ``power``       ``y = kappa factor prod_i x_i ** exponent_i``  (linear in log-log space)
+- ``polynomial``  ``y = kappa sum_k c_k x ** k``, ``k = 0..degree`` (one feature)
+
+Any form may be fitted *per group* (``group = "series"`` gives one line per cell count,
+the paper's eqs 6-8; ``group = "material"`` one propeller law per material); each group
+then has its own coefficients and domain.
+
+References
+----------
+N.A. Vu, D.K. Dang, T. Le Dinh, "Electric propulsion system sizing methodology for an
+agriculture multicopter", Aerospace Science and Technology 90 (2019) 314-326,
+doi:10.1016/j.ast.2019.04.044 (eqs 1-9).
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import warnings
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Any, Mapping
+
+import numpy as np
+
+from rotorbase import units as u
+from rotorbase.errors import ExtrapolationWarning, LawError
+
+FORMS = ("linear", "power", "polynomial")
+
+# Units a law may be written in, as factors to SI (value_SI = value_law * factor).
+# Exact constants from rotorbase.units; anything else is resolved through pint.
+_UNIT_FACTORS = {
+    "": 1.0,
+    "-": 1.0,
+    "kg": 1.0,
+    "g": u.GRAM,
+    "oz": u.OUNCE,
+    "W": 1.0,
+    "kW": 1e3,
+    "ohm": 1.0,
+    "mOhm": u.MOHM,
+    "A": 1.0,
+    "C": 1.0,
+    "mAh": u.MAH,
+    "Ah": 1e3 * u.MAH,
+    "Wh": 3600.0,
+    "J": 1.0,
+    "m": 1.0,
+    "mm": u.MM,
+    "in": u.INCH,
+    "inch": u.INCH,
+    "V": 1.0,
+    "rpm/V": u.KV_RPM_PER_V,
+    "rad/(s*V)": 1.0,
+    "rpm": u.RPM,
+    "rad/s": 1.0,
+}
+
+
+def unit_factor(unit: str, *, where: str = "unit") -> float:
+    """SI value of one ``unit`` (``"g"`` -> 1e-3), for the units laws are written in."""
+    if unit in _UNIT_FACTORS:
+        return _UNIT_FACTORS[unit]
+    try:
+        q = u.registry().Quantity(1.0, u._normalise(unit)).to_base_units()
+    except Exception:
+        raise LawError(
+            f"{where} = {unit!r} is not a unit rotorbase knows; use one of "
+            f"{', '.join(k for k in _UNIT_FACTORS if k not in ('', '-'))} (or any unit pint reads)"
+        ) from None
+    return float(q.magnitude)
+
+
+def coefficient_names(form: str, n_features: int, degree: int = 1) -> tuple[str, ...]:
+    """Names of the coefficients of a form, in storage order."""
+    if form == "linear":
+        return ("intercept",) + (("slope",) if n_features == 1 else tuple(f"slope_{i}" for i in range(n_features)))
+    if form == "power":
+        return ("factor",) + (("exponent",) if n_features == 1 else tuple(f"exponent_{i}" for i in range(n_features)))
+    if form == "polynomial":
+        return tuple(f"c{k}" for k in range(degree + 1))
+    raise LawError(f"unknown form {form!r}; the forms are: {', '.join(FORMS)}")
+
+
+@dataclass(frozen=True)
+class Filter:
+    """Rows a law is fitted on: ``column`` equal to / in ``values``, or within [lo, hi] (SI)."""
+
+    column: str
+    values: tuple = ()
+    lo: float | None = None
+    hi: float | None = None
+
+    def mask(self, df) -> np.ndarray:
+        import pandas as pd
+
+        if self.column not in df.columns:
+            return np.zeros(len(df), dtype=bool)
+        col = df[self.column]
+        if self.values:
+            if all(isinstance(v, str) for v in self.values):
+                wanted = {v.casefold() for v in self.values}
+                return col.astype("string").str.casefold().isin(wanted).fillna(False).to_numpy(dtype=bool)
+            return col.isin(list(self.values)).fillna(False).to_numpy(dtype=bool)
+        x = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
+        m = np.isfinite(x)
+        if self.lo is not None:
+            m &= x >= self.lo
+        if self.hi is not None:
+            m &= x <= self.hi
+        return m
+
+    def describe(self) -> str:
+        if self.values:
+            if len(self.values) == 1:
+                return f"{self.column} == {self.values[0]}"
+            return f"{self.column} in ({', '.join(str(v) for v in self.values)})"
+        parts = []
+        if self.lo is not None:
+            parts.append(f"{self.column} >= {self.lo:g}")
+        if self.hi is not None:
+            parts.append(f"{self.column} <= {self.hi:g}")
+        return " and ".join(parts)
+
+    def to_dict(self) -> dict:
+        if self.values:
+            return {"column": self.column, "values": list(self.values)}
+        return {"column": self.column, "lo": self.lo, "hi": self.hi}
+
+
+@dataclass(frozen=True)
+class Law:
+    """One component law (definition, and coefficients once printed or fitted).
+
+    Attributes
+    ----------
+    name : str                Unique name (``"motor_mass"``).
+    kind : str                Catalog kind it is fitted on (``"motor"``).
+    target : str              Canonical column predicted (``"mass"``).
+    features : tuple of str   Canonical (or derived, see :mod:`.data`) feature columns.
+    form : str                ``"linear"``, ``"power"`` or ``"polynomial"``.
+    target_unit : str         Unit the law is written in for the target (``"g"``).
+    feature_units : tuple     Units the law is written in for each feature (``"W"``).
+    degree : int              Polynomial degree (``form == "polynomial"``).
+    group : str or None       Column with one set of coefficients per value (``"series"``).
+    role : str or None        Sizing method it serves (``"motor_mass"``, see :data:`ROLES`).
+    filters : tuple of Filter Rows used for fitting (all must hold).
+    technology_factor : float Multiplies the curve at prediction (the paper's kappa);
+                              the fit and its statistics are of the bare curve.
+    coefficients : tuple      ``((group, ((name, value), ...)), ...)``; group ``None``
+                              for ungrouped laws. Empty: a definition still to be fitted.
+    domain : tuple            ``((group, ((feature, (lo, hi)), ...)), ...)``, SI.
+    stats : tuple             Fit statistics (``(key, value)`` pairs), see :mod:`.fit`.
+    spread : float or None    Residual spread, 1-sigma of ``log(y / y_hat)``.
+    source : str              Citation of the law (and of its coefficients).
+    description : str         One line for people.
+    origin : str              ``"printed"``, ``"fitted"`` or what the law was taken from.
+    """
+
+    name: str
+    kind: str
+    target: str
+    features: tuple[str, ...]
+    form: str
+    target_unit: str = ""
+    feature_units: tuple[str, ...] = ()
+    degree: int = 1
+    group: str | None = None
+    role: str | None = None
+    filters: tuple[Filter, ...] = ()
+    technology_factor: float = 1.0
+    coefficients: tuple = ()
+    domain: tuple = ()
+    stats: Mapping = field(default_factory=dict, compare=False)
+    spread: float | None = None
+    source: str = ""
+    description: str = ""
+    origin: str = "printed"
+
+    def __post_init__(self):
+        # Statistics are nested JSON-like data; keep them behind a read-only view.
+        object.__setattr__(self, "stats", MappingProxyType(copy.deepcopy(dict(self.stats))))
+
+    # ------------------------------------------------------------------ views
+    @property
+    def coefficient_names(self) -> tuple[str, ...]:
+        return coefficient_names(self.form, len(self.features), self.degree)
+
+    @property
+    def n_params(self) -> int:
+        return len(self.coefficient_names)
+
+    @property
+    def is_fitted(self) -> bool:
+        """True when the law has coefficients (printed or fitted)."""
+        return bool(self.coefficients)
+
+    def coef(self, group=None) -> dict[str, float]:
+        """Coefficients of one group (``None`` for ungrouped laws), in the law's units."""
+        for g, pairs in self.coefficients:
+            if g == group:
+                d = dict(pairs)
+                return {k: d[k] for k in self.coefficient_names if k in d}
+        raise LawError(self._group_message(group))
+
+    @property
+    def groups(self) -> tuple:
+        return tuple(g for g, _ in self.coefficients)
+
+    def domain_of(self, group=None) -> dict[str, tuple[float, float]]:
+        """Validity domain of one group, SI: feature -> (lo, hi). Empty when unknown."""
+        for g, pairs in self.domain:
+            if g == group:
+                return {k: tuple(v) for k, v in pairs}
+        return {}
+
+    def stats_dict(self) -> dict:
+        """A copy of the fit statistics (see :func:`rotorbase.regressions.fit.fit_law`)."""
+        return copy.deepcopy(dict(self.stats))
+
+    def _group_message(self, group) -> str:
+        if not self.coefficients:
+            return (
+                f"law {self.name!r} has no coefficients yet (it is a definition to fit); "
+                f"fit it with `rotorbase regress fit --law {self.name}` or give coefficients"
+            )
+        if self.group is None:
+            return f"law {self.name!r} is not grouped; call it without a group"
+        return (
+            f"law {self.name!r} has no coefficients for {self.group} = {group!r}; "
+            f"it has: {', '.join(str(g) for g in self.groups)}"
+        )
+
+    # ------------------------------------------------------------- evaluation
+    def curve(self, x: np.ndarray, coef: Mapping[str, float]) -> np.ndarray:
+        """The bare curve in the law's units: ``x`` shape (n, n_features) -> y (n,)."""
+        names = self.coefficient_names
+        c = np.array([coef[k] for k in names], dtype=float)
+        if self.form == "linear":
+            return c[0] + x @ c[1:]
+        if self.form == "power":
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return c[0] * np.exp(np.log(x) @ c[1:])
+        return np.polynomial.polynomial.polyval(x[:, 0], c)
+
+    def predict(self, features: Mapping[str, Any] | None = None, *, group=None, check_domain: bool = True, **kw):
+        """Evaluate the law, SI in and SI out, broadcasting over the inputs.
+
+        Parameters
+        ----------
+        features : mapping
+            Feature name -> value(s) in SI (also accepted as keyword arguments). Extra
+            names are ignored, so a caller may pass everything it knows.
+        group : scalar or array, optional
+            Group value(s) (e.g. cell count) for grouped laws; broadcast with the features.
+        check_domain : bool
+            Warn with :class:`~rotorbase.errors.ExtrapolationWarning` (once per call) when
+            an input lies outside the validity domain.
+
+        Returns
+        -------
+        numpy.ndarray or float
+            Target in SI (e.g. kg, ohm), technology factor included.
+        """
+        given = dict(features or {}, **kw)
+        missing = [f for f in self.features if f not in given]
+        if missing:
+            raise LawError(
+                f"law {self.name!r} needs feature(s) {', '.join(missing)} [SI]; got {', '.join(given) or 'nothing'}"
+            )
+        if not self.coefficients:
+            raise LawError(self._group_message(None))
+        arrays = [np.asarray(given[f], dtype=float) for f in self.features]
+        if self.group is not None:
+            if group is None:
+                raise LawError(f"law {self.name!r} is per {self.group}; pass group= (e.g. the {self.group} value)")
+            garr = np.asarray(group)
+            arrays_b = np.broadcast_arrays(*arrays, garr)
+            arrays, garr = arrays_b[:-1], arrays_b[-1]
+        else:
+            arrays = np.broadcast_arrays(*arrays)
+        shape = arrays[0].shape
+        x_si = np.stack([a.reshape(-1) for a in arrays], axis=1) if arrays else np.zeros((1, 0))
+        scale = np.array([unit_factor(un) for un in self.feature_units], dtype=float)
+        x = x_si / scale
+        y = np.empty(x.shape[0])
+        if self.group is None:
+            if check_domain:
+                self._check_domain(x_si, None)
+            y[:] = self.curve(x, self.coef(None))
+        else:
+            gflat = garr.reshape(-1)
+            for g in _unique(gflat):  # a loop over groups (a handful), not over parts
+                sel = _group_mask(gflat, g)
+                if check_domain:
+                    self._check_domain(x_si[sel], self._group_key(g))
+                y[sel] = self.curve(x[sel], self.coef(self._group_key(g)))
+        y = y * self.technology_factor * unit_factor(self.target_unit)
+        y = y.reshape(shape)
+        return float(y) if y.ndim == 0 else y
+
+    def _group_key(self, g):
+        """The stored key matching group value ``g`` (ints stay ints, text matches case-insensitively)."""
+        for key in self.groups:
+            if _same_group(key, g):
+                return key
+        raise LawError(self._group_message(g if not isinstance(g, np.generic) else g.item()))
+
+    def _check_domain(self, x_si: np.ndarray, group) -> None:
+        dom = self.domain_of(group)
+        if not dom or x_si.size == 0:
+            return
+        parts = []
+        for j, f in enumerate(self.features):
+            if f not in dom:
+                continue
+            lo, hi = dom[f]
+            col = x_si[:, j]
+            col = col[np.isfinite(col)]
+            if col.size == 0:
+                continue
+            fac = unit_factor(self.feature_units[j])
+            un = self.feature_units[j]
+            # A relative slack of 1e-9 keeps values printed at the domain edge inside.
+            below, above = col.min() < lo * (1 - 1e-9), col.max() > hi * (1 + 1e-9)
+            if below or above:
+                worst = col.min() if below else col.max()
+                parts.append(f"{f} = {worst / fac:.4g} {un} (domain {lo / fac:.4g} to {hi / fac:.4g} {un})")
+        if parts:
+            where = f" for {self.group} = {group}" if self.group is not None else ""
+            warnings.warn(
+                f"law {self.name!r}{where} used outside its validity domain: {'; '.join(parts)}; "
+                f"the result is an extrapolation",
+                ExtrapolationWarning,
+                stacklevel=4,
+            )
+
+    # ------------------------------------------------------------ (de)serial
+    def to_dict(self) -> dict:
+        """A JSON-ready description (coefficients in the law's units, domain in SI)."""
+        return {
+            "name": self.name,
+            "role": self.role,
+            "kind": self.kind,
+            "target": self.target,
+            "target_unit": self.target_unit,
+            "features": list(self.features),
+            "feature_units": list(self.feature_units),
+            "form": self.form,
+            "degree": self.degree,
+            "group": self.group,
+            "filters": [f.to_dict() for f in self.filters],
+            "technology_factor": self.technology_factor,
+            "coefficients": [{"group": g, "values": dict(p)} for g, p in self.coefficients],
+            "domain_si": [{"group": g, "values": {k: list(v) for k, v in p}} for g, p in self.domain],
+            "stats": self.stats_dict(),
+            "spread": self.spread,
+            "source": self.source,
+            "description": self.description,
+            "origin": self.origin,
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> "Law":
+        """Inverse of :meth:`to_dict` (the JSON artefact)."""
+        try:
+            filters = tuple(
+                Filter(f["column"], tuple(f.get("values") or ()), f.get("lo"), f.get("hi")) for f in d.get("filters", [])
+            )
+            coefs = tuple((c["group"], tuple((k, float(v)) for k, v in c["values"].items())) for c in d["coefficients"])
+            dom = tuple(
+                (c["group"], tuple((k, (float(v[0]), float(v[1]))) for k, v in c["values"].items()))
+                for c in d.get("domain_si", [])
+            )
+            law = cls(
+                name=d["name"],
+                kind=d["kind"],
+                target=d["target"],
+                features=tuple(d["features"]),
+                form=d["form"],
+                target_unit=d.get("target_unit", ""),
+                feature_units=tuple(d.get("feature_units", ())),
+                degree=int(d.get("degree", 1)),
+                group=d.get("group"),
+                role=d.get("role"),
+                filters=filters,
+                technology_factor=float(d.get("technology_factor", 1.0)),
+                coefficients=coefs,
+                domain=dom,
+                stats=dict(d.get("stats") or {}),
+                spread=d.get("spread"),
+                source=d.get("source", ""),
+                description=d.get("description", ""),
+                origin=d.get("origin", "fitted"),
+            )
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            raise LawError(
+                f"law record {d.get('name', '?')!r} in the laws JSON is malformed ({type(exc).__name__}: {exc}); "
+                f"regenerate the file with `rotorbase regress fit --out FILE`"
+            ) from None
+        law.validate(where=f"law {law.name!r}")
+        return law
+
+    def validate(self, where: str = "") -> None:
+        """Check internal consistency; raise :class:`LawError` naming the key and the fix."""
+        where = where or f"law {self.name!r}"
+        if self.form not in FORMS:
+            raise LawError(f"{where}: form = {self.form!r} is unknown; use one of {', '.join(FORMS)}")
+        if not self.features:
+            raise LawError(f"{where}: features is empty; list the feature column(s), e.g. features = [\"max_power\"]")
+        if len(self.feature_units) != len(self.features):
+            raise LawError(
+                f"{where}: feature_units has {len(self.feature_units)} entries for {len(self.features)} feature(s); "
+                f"give one unit per feature, e.g. feature_units = [\"W\"]"
+            )
+        if self.form == "polynomial" and len(self.features) != 1:
+            raise LawError(f"{where}: a polynomial law takes exactly one feature; got {list(self.features)}")
+        if self.form == "polynomial" and not (1 <= self.degree <= 6):
+            raise LawError(f"{where}: degree = {self.degree} is out of range; use 1 to 6")
+        for un in (self.target_unit, *self.feature_units):
+            unit_factor(un, where=f"{where}: unit")
+        if not math.isfinite(self.technology_factor) or self.technology_factor <= 0:
+            raise LawError(f"{where}: technology_factor = {self.technology_factor!r} must be a positive number")
+        names = set(self.coefficient_names)
+        for g, pairs in self.coefficients:
+            keys = {k for k, _ in pairs}
+            if keys != names:
+                gtxt = f" (group {g})" if g is not None else ""
+                raise LawError(
+                    f"{where}: coefficients{gtxt} are {sorted(keys)}; a {self.form} law with "
+                    f"{len(self.features)} feature(s) needs exactly {list(self.coefficient_names)}"
+                )
+        if self.group is None and any(g is not None for g, _ in self.coefficients):
+            raise LawError(f"{where}: coefficients are given per group but the law has no `group` key; add group = \"series\"")
+        if self.group is not None and any(g is None for g, _ in self.coefficients):
+            raise LawError(f"{where}: the law is per {self.group}; give coefficients per group ([...groups.<value>])")
+
+    def with_fit(self, **changes) -> "Law":
+        return replace(self, **changes)
+
+
+def _unique(values: np.ndarray) -> list:
+    """Distinct group values in first-seen order (text compared case-insensitively)."""
+    if values.dtype.kind in "iufb":
+        return np.unique(values).tolist()
+    keys = np.char.lower(values.astype(str))
+    _, first = np.unique(keys, return_index=True)
+    return [values[i] for i in sorted(first)]
+
+
+def _same_group(key, g) -> bool:
+    if isinstance(key, str) or isinstance(g, str):
+        return str(key).casefold() == str(g).casefold()
+    try:
+        return float(key) == float(g)
+    except (TypeError, ValueError):
+        return False
+
+
+def _group_mask(values: np.ndarray, g) -> np.ndarray:
+    if values.dtype.kind in "iufb":
+        return values == g
+    return np.char.lower(values.astype(str)) == str(g).lower()
+
+
+# --------------------------------------------------------------------- TOML
+_LAW_KEYS = {
+    "role", "kind", "target", "target_unit", "features", "feature_units", "form", "degree", "group",
+    "filters", "technology_factor", "coefficients", "groups", "domain", "spread", "source", "description", "r2",
+}
+_REQUIRED = ("kind", "target", "features", "form")
+
+
+def _suggest(key: str, options) -> str:
+    close = difflib.get_close_matches(key, list(options), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def law_from_toml(name: str, t: Mapping, *, where: str) -> Law:
+    """Build a :class:`Law` from one ``[laws.NAME]`` TOML table (values in the law's units)."""
+    here = f"{where}: [laws.{name}]"
+    if not isinstance(t, Mapping):
+        raise LawError(f"{here} must be a table of keys (kind, target, features, form, ...)")
+    for k in t:
+        if k not in _LAW_KEYS:
+            raise LawError(f"{here}: unknown key {k!r}{_suggest(k, _LAW_KEYS)}; the keys are: {', '.join(sorted(_LAW_KEYS))}")
+    for k in _REQUIRED:
+        if k not in t:
+            raise LawError(f"{here}: missing key {k!r}; a law needs {', '.join(_REQUIRED)} (e.g. form = \"power\")")
+    form = t["form"]
+    group = t.get("group")
+    if form == "linear_per_group":  # the paper's eqs 6-8 wording; same as linear + group
+        form = "linear"
+        if group is None:
+            raise LawError(f"{here}: form = \"linear_per_group\" needs a group key, e.g. group = \"series\"")
+    if form not in FORMS:
+        raise LawError(f"{here}: form = {form!r} is unknown{_suggest(str(form), FORMS)}; use one of {', '.join(FORMS)}")
+    features = t["features"]
+    if isinstance(features, str):
+        features = [features]
+    if not isinstance(features, list) or not all(isinstance(f, str) for f in features):
+        raise LawError(f"{here}: features must be a list of column names, e.g. features = [\"max_power\"]")
+    funits = t.get("feature_units", [""] * len(features))
+    if isinstance(funits, str):
+        funits = [funits]
+    degree = t.get("degree", 2 if form == "polynomial" else 1)
+    if not isinstance(degree, int) or isinstance(degree, bool):
+        raise LawError(f"{here}: degree = {degree!r} must be an integer, e.g. degree = 2")
+    tf = t.get("technology_factor", 1.0)
+    if not isinstance(tf, (int, float)) or isinstance(tf, bool):
+        raise LawError(f"{here}: technology_factor = {tf!r} must be a number, e.g. technology_factor = 1.1")
+
+    factors = [unit_factor(un, where=f"{here}: feature_units") for un in funits] if len(funits) == len(features) else []
+    filters = _filters_from_toml(t.get("filters", {}), here)
+    coefs = []
+    dom = []
+    group_r2: dict = {}
+    if "coefficients" in t and "groups" in t:
+        raise LawError(f"{here}: give either coefficients (one set) or [groups.<value>] tables, not both")
+    if "coefficients" in t:
+        coefs.append((None, _coef_pairs(t["coefficients"], f"{here}: coefficients")))
+        if "domain" in t:
+            dom.append((None, _domain_pairs(t["domain"], features, factors, f"{here}: domain")))
+    elif "groups" in t:
+        if group is None:
+            raise LawError(f"{here}: [groups] tables need a group key naming the column, e.g. group = \"series\"")
+        gt = t["groups"]
+        if not isinstance(gt, Mapping):
+            raise LawError(f"{here}: groups must be tables, e.g. [laws.{name}.groups.6] slope = 0.1169")
+        for gname, gv in gt.items():
+            key = _group_key_from_toml(gname)
+            gwhere = f"{here}.groups.{gname}"
+            if not isinstance(gv, Mapping):
+                raise LawError(f"{gwhere} must be a table of coefficients")
+            gv = dict(gv)
+            gdom = gv.pop("domain", None)
+            if "r2" in gv:
+                group_r2[str(key)] = {"r2_printed": float(gv.pop("r2"))}
+            coefs.append((key, _coef_pairs(gv, gwhere)))
+            if gdom is not None:
+                dom.append((key, _domain_pairs(gdom, features, factors, f"{gwhere}.domain")))
+    elif "domain" in t:
+        dom.append((None, _domain_pairs(t["domain"], features, factors, f"{here}: domain")))
+    spread = t.get("spread")
+    if spread is not None and (not isinstance(spread, (int, float)) or spread <= 0):
+        raise LawError(f"{here}: spread = {spread!r} must be a positive number (1-sigma of log residuals)")
+    stats = {"r2_printed": float(t["r2"])} if "r2" in t else {}
+    if group_r2:
+        stats["groups"] = group_r2
+    law = Law(
+        name=name,
+        kind=str(t["kind"]),
+        target=str(t["target"]),
+        features=tuple(features),
+        form=form,
+        target_unit=str(t.get("target_unit", "")),
+        feature_units=tuple(str(x) for x in funits),
+        degree=degree,
+        group=group,
+        role=t.get("role"),
+        filters=filters,
+        technology_factor=float(tf),
+        coefficients=tuple(coefs),
+        domain=tuple(dom),
+        stats=stats,
+        spread=float(spread) if spread is not None else None,
+        source=str(t.get("source", "")),
+        description=str(t.get("description", "")),
+        origin="printed" if coefs else "definition",
+    )
+    law.validate(where=here)
+    return law
+
+
+def _group_key_from_toml(gname: str):
+    try:
+        return int(gname)
+    except ValueError:
+        return gname
+
+
+def _coef_pairs(c, where: str) -> tuple:
+    if not isinstance(c, Mapping):
+        raise LawError(f"{where} must be a table, e.g. coefficients = {{ slope = 0.1829, intercept = 91.28 }}")
+    out = []
+    for k, v in c.items():
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+            raise LawError(f"{where}: {k} = {v!r} must be a finite number")
+        out.append((k, float(v)))
+    return tuple(out)
+
+
+def _domain_pairs(d, features, factors, where: str) -> tuple:
+    if not isinstance(d, Mapping):
+        raise LawError(f"{where} must be a table feature = [lo, hi] in the law's units, e.g. domain = {{ max_power = [50, 25000] }}")
+    out = []
+    for k, v in d.items():
+        if k not in features:
+            raise LawError(f"{where}: {k!r} is not a feature of the law; the features are {list(features)}")
+        if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) for x in v) and v[0] <= v[1]):
+            raise LawError(f"{where}: {k} = {v!r} must be [lo, hi] with lo <= hi, in the law's units")
+        fac = factors[features.index(k)] if factors else 1.0
+        out.append((k, (float(v[0]) * fac, float(v[1]) * fac)))
+    return tuple(out)
+
+
+def _filters_from_toml(f, where: str) -> tuple[Filter, ...]:
+    if not isinstance(f, Mapping):
+        raise LawError(f"{where}: filters must be a table, e.g. filters = {{ chemistry = \"LiPo\", series = [3, 4, 6] }}")
+    out = []
+    for col, spec in f.items():
+        if isinstance(spec, (str, int, float)) and not isinstance(spec, bool):
+            out.append(Filter(col, (spec,)))
+        elif isinstance(spec, list) and spec:
+            out.append(Filter(col, tuple(spec)))
+        elif isinstance(spec, Mapping) and set(spec) <= {"min", "max", "unit"} and ({"min", "max"} & set(spec)):
+            fac = unit_factor(spec.get("unit", ""), where=f"{where}: filters.{col}.unit")
+            lo = spec.get("min")
+            hi = spec.get("max")
+            out.append(Filter(col, (), None if lo is None else float(lo) * fac, None if hi is None else float(hi) * fac))
+        else:
+            raise LawError(
+                f"{where}: filters.{col} = {spec!r} is not understood; write a value (\"LiPo\"), a list ([3, 4, 6]) "
+                f"or a range ({{ min = 5, max = 30, unit = \"in\" }})"
+            )
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class LawFile:
+    """The content of a laws TOML file: laws by name and named sets of them."""
+
+    laws: dict = field(default_factory=dict)
+    sets: dict = field(default_factory=dict)  # name -> {"description", "source", "laws": [...]}
+
+
+def parse_laws_toml(text: str, *, where: str = "laws TOML") -> LawFile:
+    """Parse a laws TOML document (the built-in file or a user's ``--laws-file``)."""
+    import tomllib
+
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise LawError(f"{where} is not valid TOML ({exc}); fix the syntax at that line") from None
+    allowed = {"format_version", "laws", "sets"}
+    for k in doc:
+        if k not in allowed:
+            raise LawError(f"{where}: unknown top-level key {k!r}{_suggest(k, allowed)}; use [laws.NAME] tables and [sets.NAME]")
+    fv = doc.get("format_version", 1)
+    if fv != 1:
+        raise LawError(f"{where}: format_version = {fv!r} is not supported; this rotorbase reads format_version = 1")
+    laws_t = doc.get("laws", {})
+    if not isinstance(laws_t, Mapping):
+        raise LawError(f"{where}: laws must be tables, e.g. [laws.my_law]")
+    laws = {name: law_from_toml(name, t, where=where) for name, t in laws_t.items()}
+    sets = {}
+    for sname, st in doc.get("sets", {}).items():
+        swhere = f"{where}: [sets.{sname}]"
+        if not isinstance(st, Mapping) or "laws" not in st:
+            raise LawError(f"{swhere} needs laws = [\"law_name\", ...]")
+        for k in st:
+            if k not in ("laws", "description", "source"):
+                raise LawError(f"{swhere}: unknown key {k!r}; the keys are laws, description, source")
+        sets[sname] = dict(st)
+    return LawFile(laws=laws, sets=sets)

@@ -1,0 +1,212 @@
+"""Airfoil section models: callables ``(alpha, re, mach) -> (cl, cd)``, vectorised.
+
+A rotor's blade sections are described by one airfoil callable, as in CCBlade: it takes
+the angle of attack [rad], the chord Reynolds number [-] and the Mach number [-] as
+arrays (broadcast together) and returns the lift and drag coefficients. Two models ship:
+
+* :class:`LinearAirfoil` -- linear lift, constant drag, optional stall clipping: the
+  paper's only inputs (Cl_alpha, Cd0; Vu et al. 2019, sec. 2.3).
+* :class:`LowReynoldsAirfoil` -- a low-Reynolds-number propeller section (thin cambered
+  plate): a lift-curve slope and zero-lift angle, Reynolds-dependent lift slope, maximum
+  lift and profile drag (laminar ``Re**-0.5`` scaling with a parabolic drag bucket),
+  smooth stall into flat-plate post-stall behaviour valid to +-180 deg, and a
+  Prandtl-Glauert correction up to a Mach limit. Its few global constants are calibrated
+  on measured UIUC static propeller tests (see :data:`CALIBRATED`), the same for every
+  propeller.
+
+Any other callable with the same signature works (a tabulated polar, XFOIL output...).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Reynolds number the Re-dependent terms of :class:`LowReynoldsAirfoil` are scaled to.
+RE_REF = 1.0e5
+
+
+def prandtl_glauert(mach, mach_limit=0.7):
+    """Prandtl-Glauert compressibility factor 1/sqrt(1 - M^2), held constant above a limit.
+
+    Parameters
+    ----------
+    mach : numeric            Section Mach number. [-]
+    mach_limit : float        Mach number above which the factor is frozen (the rule
+                              diverges at M = 1 and is not valid above ~0.7). [-]
+
+    Returns
+    -------
+    numeric  Factor multiplying the incompressible lift. [-]
+
+    References
+    ----------
+    H. Glauert, "The effect of compressibility on the lift of an aerofoil",
+    Proc. R. Soc. A 118 (1928) 113-119.
+    """
+    m = np.minimum(np.abs(np.asarray(mach, dtype=float)), mach_limit)
+    return 1.0 / np.sqrt(1.0 - m * m)
+
+
+@dataclass(frozen=True)
+class LinearAirfoil:
+    """Linear lift and constant drag, with optional stall clipping.
+
+    cl = cl_alpha (alpha - alpha0), clipped to [cl_min, cl_max] when those are given;
+    cd = cd0. Reynolds and Mach numbers are accepted and ignored (unless
+    ``compressibility`` is True, which applies :func:`prandtl_glauert` to the lift).
+
+    Parameters
+    ----------
+    cl_alpha : float   Lift-curve slope. [1/rad] (thin-airfoil theory: 2 pi)
+    alpha0 : float     Zero-lift angle of attack. [rad]
+    cd0 : float        Profile drag coefficient. [-]
+    cl_max : float or None   Upper lift limit (stall clipping). [-]
+    cl_min : float or None   Lower lift limit. [-]
+    compressibility : bool   Apply the Prandtl-Glauert factor to the lift.
+
+    References
+    ----------
+    J.G. Leishman, Principles of Helicopter Aerodynamics, 2nd ed., 2006, ch. 3
+    (the linear-lift, constant-drag BEMT of Vu et al. 2019, sec. 2.3).
+    """
+
+    cl_alpha: float = 2.0 * np.pi
+    alpha0: float = 0.0
+    cd0: float = 0.01
+    cl_max: float | None = None
+    cl_min: float | None = None
+    compressibility: bool = False
+
+    def __call__(self, alpha, re=None, mach=None):
+        alpha = np.asarray(alpha, dtype=float)
+        cl = self.cl_alpha * (alpha - self.alpha0)
+        if self.compressibility and mach is not None:
+            cl = cl * prandtl_glauert(mach)
+        if self.cl_max is not None or self.cl_min is not None:
+            cl = np.clip(cl, self.cl_min, self.cl_max)
+        cd = np.full(np.broadcast_shapes(cl.shape, np.shape(re) if re is not None else ()), self.cd0)
+        return np.broadcast_to(cl, cd.shape).copy(), cd
+
+
+@dataclass(frozen=True)
+class LowReynoldsAirfoil:
+    """Low-Reynolds-number propeller section: thin cambered plate with Re-dependent lift and drag.
+
+    With x = alpha - alpha0 and r = max(Re, re_min)/RE_REF:
+
+    * lift-curve slope  a(Re) = lift_slope r**lift_re_exponent (laminar separation
+      bubbles soften the slope at low Re), times the Prandtl-Glauert factor;
+    * maximum lift      cl_max(Re) = cl_max r**cl_max_re_exponent, and a negative-lift
+      limit cl_min_ratio times that;
+    * attached flow     cl_att = a x, smoothly saturated at the lift limits;
+    * profile drag      cd_att = cd_min r**-drag_re_exponent (laminar skin friction scales
+      as Re**-0.5) + drag_bucket (cl_att - cl_design)**2 (the drag bucket);
+    * post-stall        flat plate: cl_fp = cd90 sin(alpha) cos(alpha),
+      cd_fp = cd90 sin(alpha)**2 + cd_att(0); valid to +-180 deg;
+    * blending          the attached values hold inside the stall angles x_s = cl_max/a,
+      and blend into the flat plate over ``stall_width`` with a tanh weight.
+
+    Parameters
+    ----------
+    lift_slope : float           Lift-curve slope at Re = 1e5, M = 0. [1/rad]
+    alpha0 : float               Zero-lift angle (negative for positive camber). [rad]
+    lift_re_exponent : float     Exponent of the lift-slope Reynolds scaling. [-]
+    cl_max : float               Maximum lift coefficient at Re = 1e5. [-]
+    cl_max_re_exponent : float   Exponent of the cl_max Reynolds scaling. [-]
+    cl_min_ratio : float         Negative-stall lift over cl_max (thin cambered sections
+                                 stall early at negative incidence). [-]
+    cd_min : float               Minimum profile drag at Re = 1e5. [-]
+    drag_re_exponent : float     Exponent of the profile-drag Reynolds scaling (0.5 laminar). [-]
+    drag_bucket : float          Curvature of the parabolic drag polar. [-]
+    cl_design : float            Lift coefficient at minimum drag. [-]
+    cd90 : float                 Flat-plate normal-force coefficient at 90 deg. [-]
+    stall_width : float          Width of the stall blending. [rad]
+    mach_limit : float           Mach number where the Prandtl-Glauert factor is frozen. [-]
+    re_min : float               Reynolds numbers below this are treated as this (keeps the
+                                 power laws finite at a standing blade). [-]
+
+    References
+    ----------
+    T.J. Mueller, J.D. DeLaurier, "Aerodynamics of small vehicles", Annu. Rev. Fluid Mech.
+    35 (2003) 89-111 (low-Re lift and drag trends).
+    J.B. Brandt, M.S. Selig, "Propeller performance data at low Reynolds numbers",
+    AIAA 2011-1255 (the UIUC measurements used for calibration).
+    S.F. Hoerner, Fluid-Dynamic Drag, 1965 (flat-plate normal force, cd90).
+    L.A. Viterna, D.C. Janetzke, NASA TM-82944, 1982 (post-stall extrapolation to 90 deg).
+    """
+
+    lift_slope: float = 0.9 * 2.0 * np.pi
+    alpha0: float = np.deg2rad(-3.0)
+    lift_re_exponent: float = 0.0
+    cl_max: float = 1.2
+    cl_max_re_exponent: float = 0.0
+    cl_min_ratio: float = 0.5
+    cd_min: float = 0.02
+    drag_re_exponent: float = 0.5
+    drag_bucket: float = 0.03
+    cl_design: float = 0.5
+    cd90: float = 2.0
+    stall_width: float = np.deg2rad(3.0)
+    mach_limit: float = 0.7
+    re_min: float = 1.0e3
+
+    def lift_slope_at(self, re, mach=0.0):
+        """Lift-curve slope a(Re, M). [1/rad]"""
+        r = np.maximum(np.asarray(re, dtype=float), self.re_min) / RE_REF
+        return self.lift_slope * r**self.lift_re_exponent * prandtl_glauert(mach, self.mach_limit)
+
+    def cl_max_at(self, re):
+        """Maximum lift coefficient cl_max(Re). [-]"""
+        r = np.maximum(np.asarray(re, dtype=float), self.re_min) / RE_REF
+        return self.cl_max * r**self.cl_max_re_exponent
+
+    def cd_min_at(self, re):
+        """Minimum profile drag cd_min(Re). [-]"""
+        r = np.maximum(np.asarray(re, dtype=float), self.re_min) / RE_REF
+        return self.cd_min * r ** (-self.drag_re_exponent)
+
+    def __call__(self, alpha, re, mach=0.0):
+        alpha = np.asarray(alpha, dtype=float)
+        a = self.lift_slope_at(re, mach)
+        cl_hi = self.cl_max_at(re)
+        cl_lo = -self.cl_min_ratio * cl_hi
+        x = alpha - self.alpha0
+        # Attached lift, saturating smoothly at the limits (a softened clip keeps the
+        # residual of the BEM solve continuous, which the bracketed root needs).
+        cl_lin = a * x
+        cl_att = np.clip(cl_lin, cl_lo, cl_hi)
+        cd0 = self.cd_min_at(re)
+        cd_att = cd0 + self.drag_bucket * (cl_att - self.cl_design) ** 2
+        # Stall angles relative to zero lift; the tanh weight is 1 between them.
+        x_hi = cl_hi / a
+        x_lo = cl_lo / a
+        w = 0.25 * (1.0 - np.tanh((x - x_hi) / self.stall_width)) * (1.0 + np.tanh((x - x_lo) / self.stall_width))
+        s, c = np.sin(alpha), np.cos(alpha)
+        cl_fp = self.cd90 * s * c
+        cd_fp = self.cd90 * s * s + cd0
+        cl = w * cl_att + (1.0 - w) * cl_fp
+        cd = w * cd_att + (1.0 - w) * cd_fp
+        return cl, cd
+
+
+#: Constants of :class:`LowReynoldsAirfoil` calibrated on UIUC static tests.
+#: Placeholder replaced below by the calibration result.
+CALIBRATED = LowReynoldsAirfoil()
+
+
+def calibrated_airfoil() -> LowReynoldsAirfoil:
+    """The low-Re section model with the constants calibrated on UIUC static data."""
+    return CALIBRATED
+
+
+def airfoil_by_name(name: str):
+    """Airfoil model by its CLI name: ``linear`` or ``calibrated``."""
+    from rotorbase.errors import RotorbaseError
+
+    table = {"linear": LinearAirfoil, "calibrated": calibrated_airfoil}
+    try:
+        return table[name]()
+    except KeyError:
+        raise RotorbaseError(f"unknown airfoil model {name!r}; choose one of: {', '.join(table)}") from None

@@ -1,0 +1,166 @@
+"""Catalog tables -> part arrays for the vectorised evaluation, with stated fallbacks.
+
+Missing values are filled from laws, and every fill is counted in ``Parts.assumptions``
+so that the report says how much of a recommendation rests on estimates:
+
+- motor winding resistance and no-load current: power laws in mass and Kv fitted on
+  the 2,692 brushless motors of the MotoCalc 8 database with Kv, Rm, I0 and mass
+  (``python benchmarks/validate_bench.py --fit-fallbacks``); 1-sigma log spreads 0.77
+  and 0.73. The paper's eq (2) ignores Kv, which sets Rm over two decades at a given
+  mass, so it is not used for real motors;
+- battery internal resistance: per cell r = 0.0186 ohm x (C / 1 Ah)^-1.117, fitted on
+  the 341 lithium cells of the DriveCalc database (spread 0.81), times S / P;
+- ESC resistance and propeller mass: the active law set (vu2019 eqs 3 and 9);
+- ESC burst current: 1.1 x continuous (the low end of Vu et al.'s 1.1-1.7);
+- LiPo cell voltages 3.7 V nominal and 4.2 V full, unless the row gives them.
+Motor max current/power, cell ranges and prop ranges that are unknown are not checked
+(their margins are NaN) and the count is reported.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from rotorbase import units as u
+from rotorbase.errors import RecommendError
+
+from .evaluate import Parts, Requirements
+from .propeller import propeller_table
+
+MOTOR_RM_LAW = (2406.98, -1.08103, -0.775647)  # Rm [ohm] = a m[g]^b Kv[rpm/V]^c
+MOTOR_I0_LAW = (0.00237573, 0.596616, 0.445955)  # I0 [A] = a m[g]^b Kv[rpm/V]^c
+CELL_RESISTANCE_LAW = (0.0185961, -1.11711)  # r_cell [ohm] = a (C [Ah])^b
+LIPO_NOMINAL, LIPO_FULL = 3.7, 4.2
+
+
+def _col(df: pd.DataFrame, name: str, default=np.nan) -> np.ndarray:
+    if name in df.columns:
+        return pd.to_numeric(df[name], errors="coerce").to_numpy(dtype=float)
+    return np.full(len(df), default, dtype=float)
+
+
+def _fill(values, estimate, what, notes):
+    missing = ~np.isfinite(values)
+    if missing.any():
+        notes.append(f"{what}: estimated for {int(missing.sum())} of {values.size}")
+    return np.where(missing, estimate, values)
+
+
+def prepare_parts(
+    motors: pd.DataFrame,
+    props: pd.DataFrame,
+    escs: pd.DataFrame,
+    batteries: pd.DataFrame,
+    req: Requirements,
+    *,
+    performance: pd.DataFrame | None = None,
+    laws=None,
+    prop_model: str = "auto",
+) -> Parts:
+    """Arrays of every part and battery configuration, in SI, with fallbacks filled."""
+    for kind, df in (("motor", motors), ("propeller", props), ("esc", escs), ("battery", batteries)):
+        if df is None or len(df) == 0:
+            raise RecommendError(f"the catalog has no {kind} rows; ingest some (rotorbase catalog ingest) or use the bundled catalog")
+    if laws is None:
+        from rotorbase.regressions import load_lawset
+
+        laws = load_lawset("vu2019")
+    notes: list[str] = []
+
+    kv = _col(motors, "kv")
+    mass_m = _col(motors, "mass")
+    m_g, kv_r = mass_m / u.GRAM, kv / u.KV_RPM_PER_V
+    rm = _fill(_col(motors, "winding_resistance"), MOTOR_RM_LAW[0] * m_g ** MOTOR_RM_LAW[1] * kv_r ** MOTOR_RM_LAW[2], "motor winding resistance (MotoCalc-fitted law in mass and Kv)", notes)
+    i0_given = _col(motors, "no_load_current")
+    i0 = _fill(i0_given, MOTOR_I0_LAW[0] * m_g ** MOTOR_I0_LAW[1] * kv_r ** MOTOR_I0_LAW[2], "motor no-load current (MotoCalc-fitted law in mass and Kv)", notes)
+    v0 = np.where(np.isfinite(i0_given), _col(motors, "no_load_voltage"), np.nan)
+    motor = {
+        "kv": kv,
+        "mass": mass_m,
+        "rm": rm,
+        "i0": i0,
+        "w_ref": kv * v0,
+        "max_current": _col(motors, "max_current"),
+        "max_power": _col(motors, "max_power"),
+        "min_cells": _col(motors, "min_cells"),
+        "max_cells": _col(motors, "max_cells"),
+        "max_voltage": _col(motors, "max_voltage"),
+        "min_prop": _col(motors, "min_prop_diameter"),
+        "max_prop": _col(motors, "max_prop_diameter"),
+        "price": _col(motors, "price"),
+    }
+    for key, what in (("max_current", "motor max current"), ("max_power", "motor max power")):
+        unknown = int((~np.isfinite(motor[key])).sum())
+        if unknown:
+            notes.append(f"{what}: unknown for {unknown} of {len(motors)} motors, not checked for them")
+
+    dia = _col(props, "diameter")
+    table = propeller_table(props, performance, model=prop_model, density=req.density)
+    src = pd.Series(table.source).value_counts().to_dict()
+    notes.append("propeller data: " + ", ".join(f"{k} {v}" for k, v in sorted(src.items())))
+    ct_ref, _ = table.coefficients(np.arange(len(props)), np.full(len(props), 3000 * u.RPM))
+    prop = {
+        "diameter": dia,
+        "mass": _fill(_col(props, "mass"), np.asarray(laws.propeller_mass(dia), dtype=float), "propeller mass (law, eq 9)", notes),
+        "max_speed": _col(props, "max_speed"),
+        "price": _col(props, "price"),
+        "kt0": req.density * dia**4 / (2 * np.pi) ** 2,
+        "kq0": req.density * dia**5 / (2 * np.pi) ** 3,
+        "ct_ref": ct_ref,
+    }
+
+    cont = _col(escs, "continuous_current")
+    esc = {
+        "continuous": cont,
+        "burst": _fill(_col(escs, "burst_current"), req.esc_burst_default * cont, f"ESC burst current ({req.esc_burst_default} x continuous)", notes),
+        "mass": _col(escs, "mass"),
+        "resistance": _fill(_col(escs, "resistance"), np.asarray(laws.esc_resistance(cont), dtype=float), "ESC resistance (law, eq 3)", notes),
+        "min_cells": _col(escs, "min_cells"),
+        "max_cells": _col(escs, "max_cells"),
+        "max_voltage": _col(escs, "max_voltage"),
+        "price": _col(escs, "price"),
+    }
+
+    battery = _battery_configs(batteries, req, notes)
+    if battery["pack"].size == 0:
+        raise RecommendError(
+            f"no battery in the catalog can be arranged into {req.min_cells}-{req.max_cells} cells in series "
+            f"with up to {req.max_series_packs} packs in series; add packs whose cell count divides the mission's"
+        )
+    return Parts(motor=motor, prop=prop, esc=esc, battery=battery, table=table, assumptions=tuple(notes))
+
+
+def _battery_configs(batteries: pd.DataFrame, req: Requirements, notes: list[str]) -> dict:
+    """Every (pack, series packs, parallel packs) whose cell count the mission allows."""
+    s_pack = _col(batteries, "series")
+    p_pack = _col(batteries, "parallel", 1.0)
+    cap = _col(batteries, "capacity")
+    c_ah = cap / 3600.0
+    r_cell = CELL_RESISTANCE_LAW[0] * (c_ah / np.maximum(p_pack, 1)) ** CELL_RESISTANCE_LAW[1]
+    r_pack = _fill(_col(batteries, "internal_resistance"), r_cell * s_pack / np.maximum(p_pack, 1), "battery internal resistance (DriveCalc-fitted per-cell law)", notes)
+    v_nom = _fill(_col(batteries, "cell_nominal_voltage"), np.full(len(batteries), LIPO_NOMINAL), "cell nominal voltage (3.7 V)", notes)
+    crate = _col(batteries, "c_rating")
+    if (~np.isfinite(crate)).any():
+        notes.append(f"battery C-rating: unknown for {int((~np.isfinite(crate)).sum())} packs, current not checked for them")
+    ks = np.arange(1, req.max_series_packs + 1)
+    kp = np.arange(1, req.max_parallel_packs + 1)
+    pack, kss, kpp = np.meshgrid(np.arange(len(batteries)), ks, kp, indexing="ij")
+    pack, kss, kpp = pack.ravel(), kss.ravel(), kpp.ravel()
+    series = s_pack[pack] * kss
+    ok = np.isfinite(series) & (series >= req.min_cells) & (series <= req.max_cells) & np.isfinite(cap[pack])
+    pack, kss, kpp, series = pack[ok], kss[ok], kpp[ok], series[ok]
+    return {
+        "pack": pack,
+        "series_packs": kss,
+        "parallel_packs": kpp,
+        "packs": kss * kpp,
+        "series": series,
+        "parallel": p_pack[pack] * kpp,
+        "capacity": cap[pack] * kpp,
+        "mass": _col(batteries, "mass")[pack] * kss * kpp,
+        "resistance": r_pack[pack] * kss / kpp,
+        "voltage": v_nom[pack] * series,
+        "max_current": crate[pack] * cap[pack] / 3600.0 * kpp,
+        "price": _col(batteries, "price")[pack] * kss * kpp,
+    }

@@ -1,0 +1,223 @@
+"""Static performance of catalog propellers: measured data first, else a generic model.
+
+For every propeller of a catalog the recommender needs CT and CP (UIUC n-based
+convention) at zero advance ratio over the speeds it may turn at. They come from,
+in this order:
+
+1. ``measured``: the catalog's ``prop_performance`` rows with ``measured=True`` and
+   J = 0 for the same vendor and model, interpolated in log(rpm) and held constant
+   outside the measured range. Computed tables (APC PER3, ``measured=False``) are never
+   used: they over-predict carbon multirotor propellers by 20-60 %.
+2. ``bemt``: the project's blade-element model (``rotorbase.sizing.bemt``) on the
+   generic chord and twist scaled to the propeller's diameter, pitch and blade count,
+   one vectorised solve for all propellers x speeds, times the global calibration of
+   :data:`BEMT_CALIBRATION`.
+3. ``generic``: :func:`generic_static_coefficients`, a global regression of measured
+   static CT and CP on pitch/diameter, blade count and a Reynolds-like speed term.
+
+The tables live on one log-uniform speed grid shared by all propellers, so a lookup is
+an index computation and two gathers (no search), vectorised over any array of
+(propeller, speed).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from rotorbase import units as u
+
+#: Generic static-propeller model, fitted once on the measured J = 0 points of UIUC
+#: volumes 1-2 (189 propellers, 2-4 blades, 2.2-19 in, 1,300-27,000 rpm; Brandt,
+#: Deters, Ananda, Dantsker and Selig, UIUC Propeller Data Site) by
+#: ``python benchmarks/validate_bench.py --fit-generic``. Per propeller (2 blades):
+#: CT0 = a + b (P/D), CP0 = c + d (P/D)^2; median absolute error of these fits 12 % (CT)
+#: and 14 % (CP) over those propellers, the same as a BEMT with a textbook polar.
+GENERIC_CT = (0.05708, 0.07864)
+GENERIC_CP = (0.02097, 0.08101)
+#: Blade count: CT ~ (B/2)**0.6 and CP ~ (B/2)**0.87 (UIUC 3- and 4-blade props).
+GENERIC_BLADE_EXPONENT = (0.6, 0.87)
+#: Speed (Reynolds) dependence within a propeller, median over UIUC props:
+#: d ln CT / d ln(n D^2) = +0.10, d ln CP / d ln(n D^2) = -0.056, about the median
+#: UIUC point n D^2 = 4472 rpm x (9 in)^2; the ratio is clipped to [0.2, 5] so that the
+#: power law is never extrapolated far beyond the Reynolds numbers it was fitted on.
+GENERIC_RE_EXPONENT = (0.104, -0.056)
+GENERIC_RE_REFERENCE = 4472.0 * u.RPM * (9.0 * u.INCH) ** 2  # [rad/s m^2]
+GENERIC_RE_CLIP = (0.2, 5.0)
+
+#: Global multiplicative calibration of the BEMT path, per propeller class. 1.0 means
+#: no correction (the rotor owner's model is used as it is); see the validation report
+#: in benchmarks/validate_bench.py for how the generic paths compare with bench data.
+BEMT_CALIBRATION = {"ct": 1.0, "cp": 1.0}
+
+#: Speed grid of the tables: 300 to 60,000 rpm, log-uniform.
+GRID_MIN_RPM, GRID_MAX_RPM, GRID_POINTS = 300.0, 60000.0, 48
+
+
+def generic_static_coefficients(diameter, pitch, blade_count, rotational_speed):
+    """Static (J = 0) CT and CP of a propeller known only by its size, generic model.
+
+    Parameters
+    ----------
+    diameter : numeric           Propeller diameter. [m]
+    pitch : numeric              Geometric pitch; NaN is read as P/D = 0.45. [m]
+    blade_count : numeric        Number of blades. [-]
+    rotational_speed : numeric   Shaft speed. [rad/s]
+
+    Returns
+    -------
+    (ct, cp) : numeric           n-based thrust and power coefficients. [-]
+
+    References
+    ----------
+    Regression on the UIUC Propeller Data Site static tests (volumes 1-2), see
+    :data:`GENERIC_CT`.
+    """
+    diameter = np.asarray(diameter, dtype=float)
+    ratio = np.asarray(pitch, dtype=float) / diameter
+    ratio = np.where(np.isfinite(ratio), ratio, 0.45)
+    blades = np.asarray(blade_count, dtype=float) / 2.0
+    re = np.clip(np.asarray(rotational_speed, dtype=float) * diameter**2 / GENERIC_RE_REFERENCE, *GENERIC_RE_CLIP)
+    ct = (GENERIC_CT[0] + GENERIC_CT[1] * ratio) * blades ** GENERIC_BLADE_EXPONENT[0] * re ** GENERIC_RE_EXPONENT[0]
+    cp = (GENERIC_CP[0] + GENERIC_CP[1] * ratio**2) * blades ** GENERIC_BLADE_EXPONENT[1] * re ** GENERIC_RE_EXPONENT[1]
+    return ct, cp
+
+
+@dataclass(frozen=True)
+class PropellerTable:
+    """CT and CP of n propellers on one log-uniform speed grid.
+
+    Attributes
+    ----------
+    speeds : (G,) array        Grid speeds. [rad/s]
+    ct, cp : (n, G) arrays     n-based static coefficients. [-]
+    diameter : (n,) array      Diameters. [m]
+    source : (n,) array of str "measured", "bemt" or "generic".
+    """
+
+    speeds: np.ndarray
+    ct: np.ndarray
+    cp: np.ndarray
+    diameter: np.ndarray
+    source: np.ndarray
+
+    @property
+    def log_step(self) -> float:
+        return float(math.log(self.speeds[1] / self.speeds[0]))
+
+    def coefficients(self, prop_index, rotational_speed):
+        """(ct, cp) of propellers ``prop_index`` at ``rotational_speed`` [rad/s], vectorised."""
+        g = self.speeds.size
+        x = np.log(np.maximum(rotational_speed, self.speeds[0]) / self.speeds[0]) / self.log_step
+        x = np.minimum(x, g - 1.000001)
+        i = x.astype(np.intp)
+        f = x - i
+        flat = np.asarray(prop_index, dtype=np.intp) * g + i
+        ctf, cpf = self.ct.ravel(), self.cp.ravel()
+        ct = ctf[flat] + f * (ctf[flat + 1] - ctf[flat])
+        cp = cpf[flat] + f * (cpf[flat + 1] - cpf[flat])
+        return ct, cp
+
+    def subset(self, index) -> "PropellerTable":
+        index = np.asarray(index, dtype=np.intp)
+        return PropellerTable(self.speeds, self.ct[index], self.cp[index], self.diameter[index], self.source[index])
+
+
+def speed_grid() -> np.ndarray:
+    return np.geomspace(GRID_MIN_RPM, GRID_MAX_RPM, GRID_POINTS) * u.RPM
+
+
+def _bemt_tables(diameter, pitch, blades, speeds, density):
+    """BEMT CT, CP for all propellers x speeds, or None when the rotor model is unavailable."""
+    try:
+        from rotorbase.sizing import bemt
+    except ImportError:
+        return None
+    pitch = np.where(np.isfinite(pitch), pitch, 0.45 * diameter)
+    rotor = bemt.generic_rotor(diameter[:, None], pitch[:, None], blades[:, None])
+    perf = bemt.solve(rotor, speeds[None, :], 0.0, density=density)
+    return np.asarray(perf.ct, dtype=float), np.asarray(perf.cp, dtype=float)
+
+
+def _measured_tables(props: pd.DataFrame, performance: pd.DataFrame | None, speeds: np.ndarray):
+    n, g = len(props), speeds.size
+    ct = np.full((n, g), np.nan)
+    cp = np.full((n, g), np.nan)
+    if performance is None or performance.empty:
+        return ct, cp
+    perf = performance[(performance["measured"].astype(bool)) & (performance["advance_ratio"].abs() < 1e-9)]
+    if perf.empty:
+        return ct, cp
+    key = props["vendor"].astype(str).str.lower() + "\x00" + props["model"].astype(str).str.lower()
+    pkey = perf["vendor"].astype(str).str.lower() + "\x00" + perf["model"].astype(str).str.lower()
+    pos = pd.Series(np.arange(n), index=key.to_numpy())
+    pos = pos[~pos.index.duplicated()]
+    row = pkey.map(pos)
+    perf = perf.assign(_row=row.to_numpy()).dropna(subset=["_row"])
+    if perf.empty:
+        return ct, cp
+    perf = perf.assign(_row=perf["_row"].astype(int)).sort_values(["_row", "rotational_speed"])
+    # Per-propeller interpolation in log speed, vectorised: each grid speed finds its
+    # bracketing measured points within the propeller's own block of rows.
+    rows = perf["_row"].to_numpy()
+    logw = np.log(perf["rotational_speed"].to_numpy(dtype=float))
+    starts = np.searchsorted(rows, np.arange(n), side="left")
+    ends = np.searchsorted(rows, np.arange(n), side="right")
+    has = ends > starts
+    key_sorted = rows * 1000.0 + (logw - logw.min()) / (np.ptp(logw) + 1.0) * 999.0
+    lg = np.log(speeds)
+    q = np.arange(n)[:, None] * 1000.0 + (lg[None, :] - logw.min()) / (np.ptp(logw) + 1.0) * 999.0
+    hi = np.searchsorted(key_sorted, q, side="left")
+    hi = np.clip(hi, starts[:, None], np.maximum(ends[:, None] - 1, starts[:, None]))
+    lo = np.clip(hi - 1, starts[:, None], None)
+    ctv, cpv = perf["ct"].to_numpy(dtype=float), perf["cp"].to_numpy(dtype=float)
+    span = logw[hi] - logw[lo]
+    f = np.where(span > 0, (np.clip(lg[None, :], logw[lo], logw[hi]) - logw[lo]) / np.where(span > 0, span, 1), 0.0)
+    ct_i = ctv[lo] + f * (ctv[hi] - ctv[lo])
+    cp_i = cpv[lo] + f * (cpv[hi] - cpv[lo])
+    ct[has] = ct_i[has]
+    cp[has] = cp_i[has]
+    return ct, cp
+
+
+def propeller_table(props: pd.DataFrame, performance: pd.DataFrame | None = None, *, model: str = "auto", density=1.225) -> PropellerTable:
+    """Build the CT/CP tables of every propeller of a catalog table.
+
+    Parameters
+    ----------
+    props : DataFrame            Canonical ``propeller`` rows (diameter, pitch, blade_count).
+    performance : DataFrame      Canonical ``prop_performance`` rows, or None.
+    model : str                  Generic model for props without measured data:
+                                 "auto" (BEMT when available, else generic), "bemt", "generic".
+    density : float              Air density for the BEMT solve. [kg/m^3]
+    """
+    from rotorbase.errors import RecommendError
+
+    if model not in ("auto", "bemt", "generic"):
+        raise RecommendError(f"propeller model {model!r} is unknown; use auto, bemt or generic")
+    speeds = speed_grid()
+    d = props["diameter"].to_numpy(dtype=float)
+    p = props["pitch"].to_numpy(dtype=float) if "pitch" in props else np.full(len(props), np.nan)
+    b = props["blade_count"].to_numpy(dtype=float) if "blade_count" in props else np.full(len(props), 2.0)
+    b = np.where(np.isfinite(b), b, 2.0)
+    ct, cp = _measured_tables(props, performance, speeds)
+    measured = np.isfinite(ct).all(axis=1) & np.isfinite(cp).all(axis=1)
+    source = np.where(measured, "measured", "generic").astype(object)
+    need = ~measured
+    if need.any():
+        tables = None
+        if model in ("auto", "bemt"):
+            tables = _bemt_tables(d[need], p[need], b[need], speeds, density)
+            if tables is None and model == "bemt":
+                raise RecommendError("the BEMT rotor model (rotorbase.sizing.bemt) is not available; use --prop-model generic")
+        if tables is not None:
+            ct[need] = tables[0] * BEMT_CALIBRATION["ct"]
+            cp[need] = tables[1] * BEMT_CALIBRATION["cp"]
+            source[need] = "bemt"
+        else:
+            gct, gcp = generic_static_coefficients(d[need, None], p[need, None], b[need, None], speeds[None, :])
+            ct[need], cp[need] = gct, gcp
+    return PropellerTable(speeds, ct, cp, d, source)

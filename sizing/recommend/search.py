@@ -1,0 +1,401 @@
+"""Exact top-N search over motor x propeller x ESC x battery-configuration builds.
+
+The combination space is pruned in three levels, each by checks that hold for every
+build they discard (so the top-N is exact, which the tests prove against brute force):
+
+1. motor-propeller pairs: diameter limits, cell ranges, and the thrust-to-weight and
+   hover tip speed bounds at the most favourable battery (highest voltage, no sag, no
+   ESC loss) and the lightest possible take-off mass;
+2. pair x battery configuration with a *virtual ESC* as light as the lightest and as
+   lossless as the least resistive ESC rated for that cell count: thrust-to-weight,
+   hover throttle and endurance only get worse with a heavier or lossier ESC, so a
+   group failing them with the virtual ESC fails with every real one; the group's
+   objective at the virtual ESC bounds every real build of the group;
+3. branch and bound: groups are expanded into real builds in the order of their
+   bound, and the search stops as soon as the next bound cannot beat the N-th build
+   already selected (for the Pareto front: as soon as a group's bound is dominated).
+
+Ranking keys (smaller is better): mass -> GTOW; hover-time -> minus hover time;
+cost -> total price, where a build with any unknown price is ranked after every
+priced build (by mass among themselves) and flagged, never silently cheapest.
+Ties are broken by the combination index, so the order is total and reproducible.
+Diversity: at most ``per_motor`` builds share a motor model in the list.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rotorbase.errors import RecommendError
+
+from .evaluate import LIMIT_NAMES, Parts, Requirements, _full_throttle, _hover, evaluate, feasible, first_failure, gtow
+
+OBJECTIVES = ("mass", "hover-time", "cost", "pareto")
+UNKNOWN_COST = 1e12  # cost key offset for builds with an unknown price (ranked last)
+LEVEL3_REASONS = ("cells_motor", "thrust_to_weight", "hover_throttle", "endurance")
+CHUNK = 1 << 18
+
+
+@dataclass
+class SearchResult:
+    """Selected builds (index arrays, ranked) and the search's accounting."""
+
+    im: np.ndarray
+    ip: np.ndarray
+    ie: np.ndarray
+    ib: np.ndarray
+    metrics: dict
+    objective: str
+    total: int
+    rejected: dict = field(default_factory=dict)  # limit -> combinations
+    not_evaluated: int = 0  # combinations skipped by the objective bound
+    evaluated: int = 0
+    feasible_count: int = 0
+    front: dict | None = None  # (gtow, hover_time) of evaluated feasible builds for the plot
+    cloud: dict | None = None
+
+
+def _key(objective, metrics):
+    if objective == "mass":
+        return metrics["gtow"]
+    if objective == "hover-time":
+        return -metrics["hover_time"]
+    if objective == "cost":
+        c = metrics["cost"]
+        return np.where(np.isfinite(c), c, UNKNOWN_COST + metrics["gtow"])
+    raise RecommendError(f"unknown objective {objective!r}; choose one of {', '.join(OBJECTIVES)}")
+
+
+def _vectors(metrics):
+    c = metrics["cost"]
+    return np.stack([metrics["gtow"], -metrics["hover_time"], np.where(np.isfinite(c), c, np.inf)], axis=1)
+
+
+def _combo_id(parts, im, ip, ie, ib):
+    n_p, n_e, n_b = parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size
+    return ((im.astype(np.int64) * n_p + ip) * n_b + ib) * n_e + ie
+
+
+def _select(key, cid, motor, n, per_motor):
+    """Indices of the top-n by (key, cid) with at most per_motor builds per motor."""
+    order = np.lexsort((cid, key))
+    if per_motor:
+        mo = motor[order]
+        by_motor = np.argsort(mo, kind="stable")
+        ranks = np.empty(order.size, dtype=np.int64)
+        sm = mo[by_motor]
+        starts = np.r_[0, np.flatnonzero(sm[1:] != sm[:-1]) + 1]
+        run = np.arange(order.size) - np.repeat(starts, np.diff(np.r_[starts, order.size]))
+        ranks[by_motor] = run
+        order = order[ranks < per_motor]
+    return order[:n]
+
+
+def _nondominated(v):
+    """Mask of the rows of v (n, k) not dominated by another row (minimisation).
+
+    A row can only be dominated by a row before it in lexicographic order, so rows are
+    taken in that order in blocks, each checked against the front found so far and
+    against the earlier rows of its own block.
+    """
+    n = v.shape[0]
+    keep = np.zeros(n, dtype=bool)
+    order = np.lexsort(v.T[::-1])
+    vs = v[order]
+    front = np.empty((0, v.shape[1]))
+    for start in range(0, n, 1024):
+        blk = vs[start : start + 1024]
+        alive = ~_dominated_by(front, blk)
+        le = np.all(blk[None, :, :] <= blk[:, None, :], axis=2)
+        lt = np.any(blk[None, :, :] < blk[:, None, :], axis=2)
+        alive &= ~np.any(le & lt, axis=1)
+        keep[order[start : start + 1024][alive]] = True
+        front = np.concatenate([front, blk[alive]])
+    return keep
+
+
+def _dominated_by(front, v):
+    """Rows of v strictly dominated by some row of front."""
+    if front.shape[0] == 0 or v.shape[0] == 0:
+        return np.zeros(v.shape[0], dtype=bool)
+    out = np.zeros(v.shape[0], dtype=bool)
+    for start in range(0, v.shape[0], 4096):
+        blk = v[start : start + 4096]
+        le = np.all(front[None, :, :] <= blk[:, None, :], axis=2)
+        lt = np.any(front[None, :, :] < blk[:, None, :], axis=2)
+        out[start : start + 4096] = np.any(le & lt, axis=1)
+    return out
+
+
+class _Accumulator:
+    """Feasible builds found so far (index arrays + metrics), merged chunk by chunk."""
+
+    def __init__(self):
+        self.idx = [np.empty(0, np.intp) for _ in range(4)]
+        self.metrics = {}
+
+    def add(self, idx, metrics, mask):
+        self.idx = [np.concatenate([a, b[mask]]) for a, b in zip(self.idx, idx)]
+        for k, v in metrics.items():
+            if k == "margins":
+                old = self.metrics.setdefault("margins", {n: np.empty(0) for n in v})
+                self.metrics["margins"] = {n: np.concatenate([old[n], v[n][mask]]) for n in v}
+            else:
+                self.metrics[k] = np.concatenate([self.metrics.get(k, np.empty(0)), v[mask]])
+
+    def keep(self, sel):
+        self.idx = [a[sel] for a in self.idx]
+        self.metrics = {k: ({n: x[sel] for n, x in v.items()} if k == "margins" else v[sel]) for k, v in self.metrics.items()}
+
+    @property
+    def size(self):
+        return self.idx[0].size
+
+
+def _esc_compat(parts: Parts, req: Requirements):
+    """(cfg x esc) cell compatibility, and the virtual ESC per battery configuration."""
+    esc, bat = parts.esc, parts.battery
+    s = bat["series"][:, None]
+    lo, hi, vmax = esc["min_cells"][None, :], esc["max_cells"][None, :], esc["max_voltage"][None, :]
+    ok = ~(s < lo) & ~(s > hi) & ~(s * req.cell_max_voltage > vmax)
+    big = np.where(ok, esc["mass"][None, :], np.inf)
+    virt_mass = big.min(axis=1)
+    virt_r = np.where(ok, esc["resistance"][None, :], np.inf).min(axis=1)
+    virt_price = np.where(ok, np.where(np.isfinite(esc["price"])[None, :], esc["price"][None, :], np.inf), np.inf).min(axis=1)
+    return ok, virt_mass, virt_r, virt_price
+
+
+def _virtual(parts, virt_mass, virt_r, virt_price, ib):
+    nan = np.full(ib.shape, np.nan)
+    return {
+        "mass": virt_mass[ib],
+        "resistance": virt_r[ib],
+        "price": np.where(np.isfinite(virt_price[ib]), virt_price[ib], np.nan),
+        "continuous": nan,
+        "burst": nan,
+        "min_cells": nan,
+        "max_cells": nan,
+        "max_voltage": nan,
+    }
+
+
+def prune_pairs(parts: Parts, req: Requirements):
+    """Level 1: motor-propeller pairs that can fly with some ESC and battery.
+
+    Returns (im, ip) of surviving pairs and the failing limit index per pair (-1 = kept).
+    """
+    n_m, n_p = parts.motor["kv"].size, parts.prop["diameter"].size
+    im, ip = (a.ravel() for a in np.meshgrid(np.arange(n_m), np.arange(n_p), indexing="ij"))
+    mot, bat = parts.motor, parts.battery
+    reason = np.full(im.size, -1, dtype=np.int16)
+    dia = parts.prop["diameter"][ip]
+
+    def mark(name, bad):
+        k = LIMIT_NAMES.index(name)
+        reason[(reason < 0) & bad] = k
+
+    mark("prop_frame", (dia > req.max_diameter) | (dia < req.min_diameter))
+    lo, hi = mot["min_prop"][im], mot["max_prop"][im]
+    mark("prop_motor_range", (dia > hi * 1.005) | (dia < lo * 0.995))
+    s_avail = np.unique(bat["series"])
+    s_ok = np.zeros(n_m, dtype=bool)
+    for s in s_avail:  # a loop over the few distinct cell counts
+        s_ok |= ~(s < mot["min_cells"]) & ~(s > mot["max_cells"]) & ~(s * req.cell_max_voltage > mot["max_voltage"])
+    mark("cells_motor", ~s_ok[im])
+    # Best case for thrust: highest voltage a compatible battery gives, no sag, no ESC loss.
+    v_best = np.full(n_m, -np.inf)
+    for s in s_avail:
+        cand = bat["voltage"][bat["series"] == s].max()
+        fits = ~(s < mot["min_cells"]) & ~(s > mot["max_cells"]) & ~(s * req.cell_max_voltage > mot["max_voltage"])
+        v_best = np.where(fits, np.maximum(v_best, cand), v_best)
+    live = reason < 0
+    m_lb = (req.fixed_mass + req.rotor_count * (mot["mass"][im] + parts.prop["mass"][ip] + parts.esc["mass"].min()) + bat["mass"].min()) / req.closure_divisor
+    w_lb = m_lb * 9.80665
+    zero = np.zeros(im.size)
+    w_f, _, t_f, _ = _full_throttle(parts, req, im[live], ip[live], v_best[im[live]], zero[live], zero[live])
+    tw = np.full(im.size, np.inf)
+    tw[live] = req.rotor_count * t_f / w_lb[live]
+    mark("thrust_to_weight", tw < req.load_factor)
+    live = reason < 0
+    w_h = np.zeros(im.size)
+    w_h[live] = _hover(parts, req, im[live], ip[live], w_lb[live] / req.rotor_count, zero[live])[0]
+    mark("tip_mach", w_h * dia / 2 / req.speed_of_sound > req.max_tip_mach)
+    mark("prop_speed", w_h > parts.prop["max_speed"][ip])
+    return im, ip, reason
+
+
+def _level3(parts, req, im, ip, ib, virt):
+    esc = _virtual(parts, *virt, ib)
+    met = evaluate(parts, req, im, ip, np.zeros_like(im), ib, esc_override=esc)
+    bad = np.full(im.size, -1, dtype=np.int16)
+    reasons = LEVEL3_REASONS
+    if any(seg.full_throttle for seg in req.mission_segments()):
+        # Full-throttle segments draw less with a lossier ESC: endurance is not monotone.
+        reasons = tuple(r for r in reasons if r != "endurance")
+    for name in reversed(reasons):
+        bad = np.where(met["margins"][name] < 0, LIMIT_NAMES.index(name), bad)
+    return met, bad
+
+
+def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, exhaustive=False, progress=None, keep_cloud=True):
+    """Exact top-N builds for ``objective`` (see module doc); ``exhaustive`` = brute force."""
+    if objective not in OBJECTIVES:
+        raise RecommendError(f"unknown objective {objective!r}; choose one of {', '.join(OBJECTIVES)}")
+    if exhaustive:
+        return brute_force(parts, req, objective=objective, top=top, per_motor=per_motor, progress=progress, keep_cloud=keep_cloud)
+    n_e, n_b = parts.esc["mass"].size, parts.battery["mass"].size
+    total = parts.motor["kv"].size * parts.prop["diameter"].size * n_e * n_b
+    rejected = {n: 0 for n in LIMIT_NAMES}
+    im, ip, reason = prune_pairs(parts, req)
+    for k in np.unique(reason[reason >= 0]):
+        rejected[LIMIT_NAMES[k]] += int((reason == k).sum()) * n_e * n_b
+    if progress is not None:
+        progress(int((reason >= 0).sum()) * n_e * n_b)
+    im, ip = im[reason < 0], ip[reason < 0]
+    compat, *virt = _esc_compat(parts, req)
+    n_ok = compat.sum(axis=1)
+    rejected["cells_esc"] += int(im.size * (n_e * n_b - n_ok.sum()))
+
+    # Level 2: every surviving pair x battery configuration, in chunks.
+    groups = {"im": [], "ip": [], "ib": [], "bound": [], "vec": []}
+    n_pairs = im.size
+    step = max(1, CHUNK // max(n_b, 1))
+    for start in range(0, n_pairs, step):
+        gm = np.repeat(im[start : start + step], n_b)
+        gp = np.repeat(ip[start : start + step], n_b)
+        gb = np.tile(np.arange(n_b), min(step, n_pairs - start))
+        usable = n_ok[gb] > 0
+        gm, gp, gb = gm[usable], gp[usable], gb[usable]
+        met, bad = _level3(parts, req, gm, gp, gb, virt)
+        for k in np.unique(bad[bad >= 0]):
+            rejected[LIMIT_NAMES[k]] += int(n_ok[gb[bad == k]].sum())
+        keep = bad < 0
+        groups["im"].append(gm[keep])
+        groups["ip"].append(gp[keep])
+        groups["ib"].append(gb[keep])
+        sub = {k: v[keep] for k, v in met.items() if k != "margins"}
+        if objective == "pareto":
+            groups["vec"].append(_vectors(sub))
+            groups["bound"].append(sub["gtow"])
+        else:
+            groups["bound"].append(_key(objective, sub))
+        if progress is not None:
+            progress(min(step, n_pairs - start) * n_b * n_e)
+    gm, gp, gb = (np.concatenate(groups[k]) if groups[k] else np.empty(0, np.intp) for k in ("im", "ip", "ib"))
+    bound = np.concatenate(groups["bound"]) if groups["bound"] else np.empty(0)
+    vec = np.concatenate(groups["vec"]) if groups["vec"] else np.empty((0, 3))
+
+    # Level 3: branch and bound over the groups in the order of their bound.
+    order = np.argsort(bound, kind="stable")
+    gm, gp, gb, bound = gm[order], gp[order], gb[order], bound[order]
+    if objective == "pareto":
+        vec = vec[order]
+    acc = _Accumulator()
+    evaluated = 0
+    threshold = np.inf
+    front = np.empty((0, 3))
+    pos = 0
+    not_evaluated = 0
+    found = 0
+    cloud = {"gtow": [], "hover_time": []}
+    while pos < gm.size:
+        if objective != "pareto" and bound[pos] > threshold:
+            not_evaluated += int(n_ok[gb[pos:]].sum())
+            break
+        # Take groups with about CHUNK builds.
+        counts = n_ok[gb[pos:]]
+        take = int(np.searchsorted(np.cumsum(counts), CHUNK)) + 1
+        sl = slice(pos, pos + take)
+        cm, cp_, cb = gm[sl], gp[sl], gb[sl]
+        if objective == "pareto":
+            dom = _dominated_by(front, vec[sl])
+            not_evaluated += int(n_ok[cb[dom]].sum())
+            cm, cp_, cb = cm[~dom], cp_[~dom], cb[~dom]
+        elif np.isfinite(threshold):
+            over = bound[sl] > threshold
+            not_evaluated += int(n_ok[cb[over]].sum())
+            cm, cp_, cb = cm[~over], cp_[~over], cb[~over]
+        pos += take
+        if cm.size == 0:
+            continue
+        rows, be = np.nonzero(compat[cb])  # row-major: the ESCs of each group, in order
+        bm, bp, bb = cm[rows], cp_[rows], cb[rows]
+        met = evaluate(parts, req, bm, bp, be, bb)
+        evaluated += bm.size
+        fail = first_failure(met["margins"])
+        for k in np.unique(fail[fail >= 0]):
+            rejected[LIMIT_NAMES[k]] += int((fail == k).sum())
+        ok = fail < 0
+        found += int(ok.sum())
+        cloud["gtow"].append(met["gtow"][ok])
+        cloud["hover_time"].append(met["hover_time"][ok])
+        acc.add((bm, bp, be, bb), met, ok)
+        if progress is not None:
+            progress(0)
+        if objective == "pareto":
+            v = _vectors(acc.metrics) if acc.size else np.empty((0, 3))
+            nd = _nondominated(v) if v.shape[0] else np.zeros(0, bool)
+            acc.keep(nd)
+            front = v[nd]
+        else:
+            key = _key(objective, acc.metrics)
+            cid = _combo_id(parts, *acc.idx)
+            sel = _select(key, cid, acc.idx[0], top, per_motor)
+            if sel.size >= top:
+                threshold = key[sel[-1]]
+                acc.keep(key <= threshold)
+    cl = {k: np.concatenate(v) if v else np.empty(0) for k, v in cloud.items()}
+    return _finish(parts, acc, objective, top, per_motor, total, rejected, not_evaluated, evaluated, found, cloud=cl)
+
+
+def _finish(parts, acc, objective, top, per_motor, total, rejected, not_evaluated, evaluated, found, cloud=None):
+    if acc.size == 0:
+        sel = np.empty(0, np.intp)
+    elif objective == "pareto":
+        key = acc.metrics["gtow"]
+        sel = _select(key, _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor)
+    else:
+        sel = _select(_key(objective, acc.metrics), _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor)
+    metrics = {k: ({n: x[sel] for n, x in v.items()} if k == "margins" else v[sel]) for k, v in acc.metrics.items()}
+    res = SearchResult(*(a[sel] for a in acc.idx), metrics=metrics, objective=objective, total=total, rejected=rejected, not_evaluated=not_evaluated, evaluated=evaluated)
+    res.feasible_count = int(found)
+    if objective == "pareto":
+        res.front = {"gtow": acc.metrics.get("gtow", np.empty(0)), "hover_time": acc.metrics.get("hover_time", np.empty(0))}
+    res.cloud = cloud
+    return res
+
+
+def brute_force(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, progress=None, keep_cloud=False):
+    """Every combination evaluated, no pruning: the reference the search is tested against."""
+    n_m, n_p, n_e, n_b = parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size
+    total = n_m * n_p * n_e * n_b
+    rejected = {n: 0 for n in LIMIT_NAMES}
+    acc = _Accumulator()
+    cloud = {"gtow": [], "hover_time": []}
+    found = 0
+    for start in range(0, total, CHUNK):
+        flat = np.arange(start, min(total, start + CHUNK), dtype=np.int64)
+        im, ip, ib, ie = np.unravel_index(flat, (n_m, n_p, n_b, n_e))
+        met = evaluate(parts, req, im, ip, ie, ib)
+        fail = first_failure(met["margins"])
+        for k in np.unique(fail[fail >= 0]):
+            rejected[LIMIT_NAMES[k]] += int((fail == k).sum())
+        ok = fail < 0
+        found += int(ok.sum())
+        if keep_cloud:
+            cloud["gtow"].append(met["gtow"][ok])
+            cloud["hover_time"].append(met["hover_time"][ok])
+        acc.add((im, ip, ie, ib), met, ok)
+        if objective == "pareto":
+            acc.keep(_nondominated(_vectors(acc.metrics)))
+        elif acc.size:
+            key = _key(objective, acc.metrics)
+            sel = _select(key, _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor)
+            if sel.size >= top:
+                acc.keep(key <= key[sel[-1]])
+        if progress is not None:
+            progress(flat.size)
+    cl = {k: np.concatenate(v) if v else np.empty(0) for k, v in cloud.items()} if keep_cloud else None
+    return _finish(parts, acc, objective, top, per_motor, total, rejected, 0, total, found, cloud=cl)

@@ -1,0 +1,257 @@
+"""Verification of the fitting: synthetic catalogs drawn from known laws.
+
+Noise is log-normal with a stated sigma; each tolerance is set from the standard error
+it implies (about sigma / sqrt(n) relative for the scale, less for slopes over a wide
+range), with a margin of roughly 5-10 standard errors so that the fixed-seed tests
+cannot flake, yet a wrong unit conversion, form or back-transformation (all errors of
+percent or orders of magnitude) fails them.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rotorbase import units as u
+from rotorbase.errors import ExtrapolationWarning, LawError
+from rotorbase.regressions import Law, builtin_laws, load_lawset
+from rotorbase.regressions.fit import FitOptions, _bootstrap, _design, fit_law, fit_lawset
+
+SIGMA = 0.02  # log-normal noise of the synthetic catalogs
+N = 600
+
+
+@pytest.fixture(scope="module")
+def lf():
+    return builtin_laws()
+
+
+def _noise(rng, n, sigma=SIGMA):
+    return np.exp(rng.normal(0.0, sigma, n))
+
+
+def motors(rng, n=N, sigma=SIGMA):
+    m = rng.uniform(20, 2000, n)  # g
+    p = rng.uniform(50, 5000, n)  # W
+    return pd.DataFrame(
+        {
+            "vendor": "synthetic",
+            "model": [f"m{i}" for i in range(n)],
+            "mass": (0.1829 * p + 91.28) * u.GRAM * _noise(rng, n, sigma),
+            "max_power": p,
+            "winding_resistance": 4.489 * m**-0.8896 * _noise(rng, n, sigma),
+            "mass_for_r": m * u.GRAM,
+        }
+    )
+
+
+def test_linear_recovers_coefficients(lf):
+    rng = np.random.default_rng(1)
+    res = fit_law(lf.laws["motor_mass"], motors(rng))
+    c = res.law.coef()
+    # slope SE ~ 0.02 * 500 g / (1430 W * sqrt(600)) ~ 3e-4 g/W relative 0.15 %: rtol 1 %
+    np.testing.assert_allclose(c["slope"], 0.1829, rtol=1e-2)
+    # intercept SE ~ 0.9 g: atol 4 g
+    np.testing.assert_allclose(c["intercept"], 91.28, atol=4.0)
+    st = res.law.stats_dict()
+    assert st["n"] == N and st["r2"] > 0.99
+    # the residual spread estimates the injected sigma (SE of a std ~ sigma / sqrt(2n) = 3 %)
+    np.testing.assert_allclose(res.law.spread, SIGMA, rtol=0.15)
+    lo, hi = st["ci"]["slope"]
+    assert lo < 0.1829 < hi and hi - lo < 0.01 * 0.1829
+
+
+def test_power_recovers_coefficients(lf):
+    rng = np.random.default_rng(2)
+    df = motors(rng).assign(mass=lambda d: d["mass_for_r"])
+    res = fit_law(lf.laws["motor_resistance"], df)
+    c = res.law.coef()
+    # log-space slope SE ~ 0.02 / (1.1 * sqrt(600)) = 7e-4: atol 5e-3
+    np.testing.assert_allclose(c["exponent"], -0.8896, atol=5e-3)
+    # factor: SE of log-intercept ~ 0.02 * 6 / (1.1 * 24) ~ 5e-3 -> 3 % is ~6 SE
+    np.testing.assert_allclose(c["factor"], 4.489, rtol=3e-2)
+    st = res.law.stats_dict()
+    assert st["r2_fit"] > 0.99 and st["r2"] > 0.9
+    # the law predicts in SI: ohm from kg
+    np.testing.assert_allclose(res.law.predict(mass=0.2), 4.489 * 200**-0.8896, rtol=1e-2)
+
+
+def test_polynomial_recovers_curve(lf):
+    rng = np.random.default_rng(3)
+    d = rng.uniform(5, 30, N)
+    df = pd.DataFrame({"diameter": d * u.INCH, "mass": (0.1367 * d**2 - 0.3171 * d + 0.8801) * u.GRAM * _noise(rng, N), "material": "Carbon"})
+    res = fit_law(lf.laws["propeller_mass"], df)
+    c = res.law.coef()
+    # c2 carries the curve; SE ~ 0.1 %: rtol 2 %
+    np.testing.assert_allclose(c["c2"], 0.1367, rtol=2e-2)
+    # the curve, kappa2 included, within 1 % over the domain (pointwise SE < 0.2 %)
+    x = np.linspace(5, 30, 11)
+    truth = 1.1 * (0.1367 * x**2 - 0.3171 * x + 0.8801) * u.GRAM
+    np.testing.assert_allclose(res.law.predict(diameter=x * u.INCH), truth, rtol=1e-2)
+    # the filter is case-insensitive: all "Carbon" rows are in scope
+    assert res.law.stats_dict()["n"] == N
+
+
+def test_per_group_recovers_each_line(lf):
+    rng = np.random.default_rng(4)
+    truth = {3: (0.0625, 35.536), 4: (0.0761, 69.522), 6: (0.1169, 132.0)}
+    parts = []
+    for s, (a, b) in truth.items():
+        c = rng.uniform(1000, 20000, 200)
+        parts.append(pd.DataFrame({"capacity": c * u.MAH, "series": s, "chemistry": "LiPo", "mass": (a * c + b) * u.GRAM * _noise(rng, 200)}))
+    parts.append(pd.DataFrame({"capacity": [5000 * u.MAH] * 3, "series": [5, 5, 5], "chemistry": "LiPo", "mass": [0.6] * 3}))
+    df = pd.concat(parts, ignore_index=True)
+    res = fit_law(lf.laws["battery_mass"], df)
+    assert set(res.law.groups) == {3, 4, 6}  # 5S is outside the law's filter series in (3, 4, 6)
+    for s, (a, b) in truth.items():
+        c = res.law.coef(s)
+        np.testing.assert_allclose(c["slope"], a, rtol=1e-2)  # slope SE ~ 0.1 %
+        # intercept SE ~ 0.02 * 1300 g / sqrt(200) / ... ~ 3 g: atol 15 g
+        np.testing.assert_allclose(c["intercept"], b, atol=15.0)
+    st = res.law.stats_dict()
+    assert st["n_filtered"] == 3 and set(st["groups"]) == {"3", "4", "6"}
+    # per-group domains (SI)
+    lo, hi = res.law.domain_of(6)["capacity"]
+    assert 1000 * u.MAH <= lo < hi <= 20000 * u.MAH
+    # a fitted set builds 12S from two 6S packs, as the printed one does
+    ls = fit_lawset({"battery": df}, [lf.laws["battery_mass"]], FitOptions(bootstrap=0)).lawset
+    np.testing.assert_allclose(ls.battery_mass(10000 * u.MAH, 12), 2 * ls.battery_mass(10000 * u.MAH, 6), rtol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["huber", "ransac"])
+def test_robust_fit_ignores_gross_outliers(lf, method):
+    rng = np.random.default_rng(5)
+    df = motors(rng, sigma=0.1).assign(mass=lambda d: d["mass_for_r"])
+    bad = rng.choice(N, 30, replace=False)  # 5 % gross outliers like DriveCalc's 14 ohm
+    df.loc[bad, "winding_resistance"] = 14.0
+    ols = fit_law(lf.laws["motor_resistance"], df).law.coef()
+    rob = fit_law(lf.laws["motor_resistance"], df, FitOptions(robust=method))
+    c = rob.law.coef()
+    # clean-data SE of the exponent ~ 0.1 / (1.1 sqrt(570)) = 4e-3: atol 0.02; OLS is pulled far off
+    assert abs(ols["exponent"] + 0.8896) > 0.03
+    np.testing.assert_allclose(c["exponent"], -0.8896, atol=0.02)
+    np.testing.assert_allclose(c["factor"], 4.489, rtol=0.12)
+    st = rob.law.stats_dict()
+    assert st["n_outliers"] >= 30 and st["n_outliers"] < 60
+    # spread on the inliers estimates the clean sigma (0.1), not the outlier-inflated one
+    np.testing.assert_allclose(rob.law.spread, 0.1, rtol=0.2)
+
+
+def test_exclusions_are_counted_with_reasons(lf):
+    rng = np.random.default_rng(6)
+    df = motors(rng, n=50).assign(mass=lambda d: d["mass_for_r"])
+    df.loc[0:2, "winding_resistance"] = np.nan
+    df.loc[3:4, "winding_resistance"] = 0.0
+    df.loc[5, "mass"] = -1.0
+    res = fit_law(lf.laws["motor_resistance"], df, FitOptions(bootstrap=0))
+    ex = {(e["column"], e["reason"]): e["count"] for e in res.law.stats_dict()["exclusions"]}
+    assert ex == {("winding_resistance", "missing"): 3, ("winding_resistance", "zero or negative"): 2, ("mass", "zero or negative"): 1}
+    assert res.law.stats_dict()["n"] == 44
+
+
+def test_too_few_points_is_a_clear_error(lf):
+    rng = np.random.default_rng(7)
+    df = motors(rng, n=8).assign(mass=lambda d: d["mass_for_r"])
+    df.loc[0:4, "winding_resistance"] = np.nan
+    with pytest.raises(LawError, match=r"only 3 usable motor row\(s\) of 8, it needs at least 5 \(5 with winding_resistance missing\)"):
+        fit_law(lf.laws["motor_resistance"], df)
+    with pytest.raises(LawError, match="no series group has"):
+        fit_law(lf.laws["battery_mass"], pd.DataFrame({"capacity": [1.0], "series": [3], "chemistry": ["LiPo"], "mass": [0.1]}))
+
+
+def test_fitted_law_warns_outside_its_domain(lf):
+    rng = np.random.default_rng(8)
+    res = fit_law(lf.laws["motor_mass"], motors(rng), FitOptions(bootstrap=0))
+    lo, hi = res.law.domain_of()["max_power"]
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        res.law.predict(max_power=np.array([lo, hi, 3 * hi, 4 * hi]))
+    ex = [w for w in rec if issubclass(w.category, ExtrapolationWarning)]
+    assert len(ex) == 1 and "'motor_mass'" in str(ex[0].message) and f"{4 * hi:.4g} W" in str(ex[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res.law.predict(max_power=np.array([lo, hi]))
+
+
+def test_sklearn_point_fit_matches_numpy_least_squares(lf):
+    rng = np.random.default_rng(9)
+    df = motors(rng)
+    res = fit_law(lf.laws["motor_mass"], df, FitOptions(bootstrap=0))
+    slope, icpt = np.polyfit(df["max_power"], df["mass"] / u.GRAM, 1)
+    np.testing.assert_allclose([res.law.coef()["slope"], res.law.coef()["intercept"]], [slope, icpt], rtol=1e-9)
+    df = df.assign(mass=df["mass_for_r"])
+    res = fit_law(lf.laws["motor_resistance"], df, FitOptions(bootstrap=0))
+    e, li = np.polyfit(np.log(df["mass"] / u.GRAM), np.log(df["winding_resistance"]), 1)
+    np.testing.assert_allclose([res.law.coef()["exponent"], res.law.coef()["factor"]], [e, np.exp(li)], rtol=1e-9)
+
+
+def test_vectorised_bootstrap_equals_resampling_loop(lf):
+    law = lf.laws["propeller_mass"]
+    rng = np.random.default_rng(10)
+    x = rng.uniform(5, 30, (80, 1))
+    y = 0.1367 * x[:, 0] ** 2 + rng.normal(0, 1, 80)
+    z, ty = _design(law, x, y)
+    opts = FitOptions(bootstrap=50)
+    fast = _bootstrap(law, z, ty, opts, np.random.default_rng(0))
+    # the same resamples, one least-squares solve each
+    r = np.random.default_rng(0)
+    idx = r.integers(0, 80, size=(50, 80))
+    a = np.column_stack([np.ones(80), z])
+    slow = np.stack([np.linalg.lstsq(a[i], ty[i], rcond=None)[0] for i in idx])
+    np.testing.assert_allclose(fast, slow, rtol=1e-7, atol=1e-9)
+
+
+def test_fit_lawset_fills_missing_roles_and_records_fingerprint(lf):
+    rng = np.random.default_rng(11)
+    df = motors(rng)
+    res = fit_lawset({"motor": df}, [lf.laws["motor_mass"], lf.laws["esc_mass"]], FitOptions(bootstrap=10))
+    ls = res.lawset
+    assert res.failures == {"esc_mass": "no esc table in the catalog"}
+    assert ls.law("motor_mass").origin == "fitted"
+    assert ls.law("esc_mass").origin.startswith("vu2019 (not fitted")
+    np.testing.assert_allclose(ls.esc_mass(25.3), 23.72 * u.GRAM, rtol=1e-3)
+    fp = ls.meta["catalog_fingerprint"]["motor"]
+    assert fp["rows"] == N and len(fp["sha256"]) == 64
+    # a different catalog gives a different fingerprint
+    res2 = fit_lawset({"motor": df.iloc[1:]}, [lf.laws["motor_mass"]], FitOptions(bootstrap=0))
+    assert res2.lawset.meta["catalog_fingerprint"]["motor"]["sha256"] != fp["sha256"]
+
+
+def test_json_round_trip(tmp_path, lf):
+    rng = np.random.default_rng(12)
+    df = motors(rng)
+    ls = fit_lawset({"motor": df}, [lf.laws["motor_mass"]], FitOptions(bootstrap=20)).lawset
+    path = ls.save(tmp_path / "laws.json")
+    back = load_lawset(path)
+    p = np.array([100.0, 1000.0, 4000.0])
+    np.testing.assert_array_equal(back.motor_mass(p), ls.motor_mass(p))
+    assert back.laws["motor_mass"] == ls.laws["motor_mass"]  # coefficients, domain, spread, ...
+    assert back.law("motor_mass").stats_dict() == ls.law("motor_mass").stats_dict()
+    assert back.meta["catalog_fingerprint"] == ls.meta["catalog_fingerprint"]
+    assert back.meta["fit_options"]["bootstrap"] == 20
+    assert back.roles == ls.roles
+    np.testing.assert_allclose(back.battery_mass(13097 * u.MAH, 12), 3.3261, rtol=1e-3)  # filled from vu2019
+
+
+def test_bad_json_is_a_law_error(tmp_path):
+    p = tmp_path / "x.json"
+    p.write_text('{"format": "something else"}')
+    with pytest.raises(LawError, match="not a rotorbase law set"):
+        load_lawset(p)
+    p.write_text("{not json")
+    with pytest.raises(LawError, match="cannot read laws JSON"):
+        load_lawset(p)
+    with pytest.raises(LawError, match="neither a built-in set"):
+        load_lawset(tmp_path / "missing.json")
+
+
+def test_law_is_a_frozen_value(lf):
+    law = lf.laws["motor_mass"]
+    assert isinstance(law, Law)
+    with pytest.raises(AttributeError):
+        law.form = "power"
+    with pytest.raises(TypeError):
+        law.stats["x"] = 1
