@@ -168,7 +168,7 @@ def _objective(err_ct, err_cp):
     # Robust: mean of log-ratio squared errors, capped so that a few stalled points do
     # not dominate; the targets are the medians, but a smooth objective fits better.
     e = np.concatenate([np.log1p(err_ct / 100), np.log1p(err_cp / 100)])
-    return float(np.mean(np.minimum(e * e, 0.25)))
+    return float(np.mean(np.minimum(np.abs(e), 0.5)))
 
 
 def calibrate_airfoil(props, start: af.LowReynoldsAirfoil):

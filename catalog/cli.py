@@ -409,7 +409,9 @@ def schema_command(kind, as_json):
             seen.add((r.name, r.column))
             rules.append({"rule": r.name, "column": r.column, "message": r.message})
     if as_json:
-        _echo(to_json({"kind": kind, "key": list(S.KEYS[kind]), "columns": cols, "rules": rules,
+        from rotorbase.output import records
+
+        _echo(to_json({"kind": kind, "key": list(S.KEYS[kind]), "columns": records(cols), "rules": rules,
                        "generic_rules": GENERIC_RULES}))
         return
     _echo(emit(cols, "text"))

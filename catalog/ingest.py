@@ -271,13 +271,14 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows)
                     kr.rejected += len(v.rejected_rows)
                     reasons_by_kind.setdefault(kind, []).append(v.rejected)
                     rejected_by_kind.setdefault(kind, []).append(_rejected_table(v.rejected, v.rejected_rows, prov))
-            for note in validator.notes:
-                fr.notes.append(note)
+            for n in validator.column_notes:
+                fr.notes.append(n)
+                warnings.warn(f"{path.name} ({plug.name} plugin): {n}", PluginWarning, stacklevel=4)
             if validator.duplicates:
-                warnings.warn(f"{path.name}: {validator.notes[-1]}", DuplicatePartWarning, stacklevel=3)
-            unknown = [n for n in validator.notes if "were dropped" in n]
-            for n in unknown:
-                warnings.warn(f"{path.name} ({plug.name} plugin): {n}", PluginWarning, stacklevel=3)
+                n = (f"{kind}: {validator.duplicates} duplicate row(s) on ({', '.join(S.KEYS[kind])}) rejected, "
+                     f"the first occurrence kept")
+                fr.notes.append(n)
+                warnings.warn(f"{path.name}: {n}", DuplicatePartWarning, stacklevel=4)
         issues = _issues_frame(result.issues or [], plug)
         for kind, part in issues.groupby("kind", sort=False):
             kr = fr.kinds.setdefault(kind, KindReport(kind)) if kind in S.KINDS else None
@@ -292,6 +293,8 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows)
                 fr.kinds[kind].reasons = _top_reasons(pd.concat(frames, ignore_index=True))
             else:
                 fr.notes.append(f"{sum(len(f) for f in frames)} problem(s) the plugin reported without a kind are kept with the rejected rows")
+    except OSError:  # the catalog's disk failed: abort the whole ingest, nothing is swapped in
+        raise
     except Exception as exc:  # never a traceback, never a half-staged source
         fr.error = f"{path.name}: ingestion stopped: {_error_text(exc)} (nothing from this file was added)"
         fr.kinds.clear()

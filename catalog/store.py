@@ -96,6 +96,11 @@ def source_key(plugin: str, source_file: str) -> str:
     return _slug(f"{plugin}:{source_file}", limit=48)
 
 
+def _flat(rel: str) -> str:
+    """A snapshot-relative path as one staging file name (the parts are slugs: no '#')."""
+    return rel.replace("/", "#")
+
+
 def _new_id() -> str:
     return f"{time.time_ns():019d}-{secrets.token_hex(4)}"
 
@@ -114,12 +119,34 @@ def _fsync_dir(path: Path) -> None:
 
 
 def write_parquet(table: pa.Table, path: Path) -> None:
-    """Write ``table`` to ``path`` and fsync it (used for every catalog file)."""
+    """Write ``table`` to ``path`` (every catalog file goes through here).
+
+    Not fsynced one by one: :func:`make_durable` flushes all of a snapshot's files
+    before ``CURRENT`` is swapped (a killed process loses nothing either way: the
+    kernel keeps its written pages; the flush is for power loss and OS crashes).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "wb") as fh:
         pq.write_table(table, fh, compression="zstd")
-        fh.flush()
-        os.fsync(fh.fileno())
+
+
+#: Above this many files, one whole-system sync is cheaper than an fsync per file.
+_SYNC_ALL_ABOVE = 32
+
+
+def make_durable(files: list[Path], dirs: set[Path]) -> None:
+    """Flush ``files`` and the entries of ``dirs`` to stable storage."""
+    if len(files) > _SYNC_ALL_ABOVE and hasattr(os, "sync"):
+        os.sync()  # POSIX: one barrier instead of hundreds of fsyncs on tiny partition files
+        return
+    for f in files:
+        fd = os.open(f, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    for d in dirs:
+        _fsync_dir(d)
 
 
 def _link(src: Path, dst: Path) -> None:
@@ -584,7 +611,7 @@ class SourceWriter:
         for chunk in np.split(order, bounds):
             name = str(uniques[codes[chunk[0]]])
             rel = f"{kind}/{vendor_dir(name)}/{self._name((kind, name))}"
-            write_parquet(table.take(pa.array(chunk)), self.base / rel)
+            write_parquet(table.take(pa.array(chunk)), self.base / _flat(rel))
             self._parts.append({"kind": kind, "vendor": name, "path": rel, "rows": len(chunk)})
 
     def write_rejected(self, kind: str, table: pa.Table) -> None:
@@ -594,7 +621,7 @@ class SourceWriter:
         table = table.cast(REJECTED_SCHEMA)
         k = kind if kind in S.KINDS else "_unassigned"
         rel = f"rejected/{k}/{self._name(('rejected', k))}"
-        write_parquet(table, self.base / rel)
+        write_parquet(table, self.base / _flat(rel))
         n_rows = len(pc.unique(table.column("source_row")))
         self._rejected.append({"kind": kind, "path": rel, "rows": int(n_rows), "failures": table.num_rows})
 
@@ -670,23 +697,23 @@ class Transaction:
                         if origin == state.directory:
                             self.replaced.append({"key": key, **{k: s[k] for k in ("plugin", "source_file", "source_sha256")}})
                         del sources[key]
-                sources[st.key] = ({**st.meta, "parts": st.parts, "rejected": st.rejected}, st.base)
+                sources[st.key] = ({**st.meta, "parts": st.parts, "rejected": st.rejected}, (st.base,))
             new_id = _new_id()
             snap = cat.root / "snapshots" / new_id
             snap.mkdir(parents=True)
             for s, origin in sources.values():
                 for entry in s.get("parts", []) + s.get("rejected", []):
                     rel = _safe_rel(entry["path"])
-                    _link(origin / rel, snap / rel)
+                    # staged files lie flat in their staging folder (fewer directories)
+                    src = origin[0] / _flat(rel) if isinstance(origin, tuple) else origin / rel
+                    _link(src, snap / rel)
             sources = {k: v for k, (v, _) in sources.items()}
             manifest = {"format": FORMAT, "snapshot": new_id, "created": pd.Timestamp.now(tz="UTC").isoformat(), "sources": sources}
             mpath = snap / "manifest.json"
             with open(mpath, "w", encoding="utf-8") as fh:
                 json.dump(manifest, fh, indent=1, ensure_ascii=False)
-                fh.flush()
-                os.fsync(fh.fileno())
-            for d in {p.parent for p in snap.rglob("*.parquet")} | {snap}:
-                _fsync_dir(d)
+            files = list(snap.rglob("*.parquet")) + [mpath]
+            make_durable(files, {p.parent for p in files} | {snap})
             swap_current(cat.root, new_id)
             self.snapshot = new_id
             cat._gc(new_id, state.snapshot)

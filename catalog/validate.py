@@ -379,7 +379,8 @@ class Validator:
         self._seen = np.empty(0, dtype=np.uint64)
         self._unknown_reported: set[str] = set()
         self.duplicates = 0
-        self.notes: list[str] = []
+        #: notes about the table's columns (unknown ones), each given once
+        self.column_notes: list[str] = []
 
     def check(self, df: pd.DataFrame) -> Validation:
         kind = self.kind
@@ -408,6 +409,7 @@ class Validator:
             if reserved:
                 msg += f"; {', '.join(reserved)} are provenance columns the engine sets itself"
             notes.append(msg)
+            self.column_notes.append(msg)
             if self.warn:
                 warnings.warn(msg, PluginWarning, stacklevel=3)
 
@@ -469,15 +471,25 @@ class Validator:
         if mask.any():
             k = int(mask.sum())
             self.duplicates += k
-            first = accepted.loc[mask, keys].head(3).astype("str").agg(" / ".join, axis=1).tolist()
+            first = list(_join_text(accepted.loc[mask, keys].head(3)))
             msg = (f"{self.kind}: {k} duplicate row(s) on ({', '.join(keys)}) were rejected, the first occurrence "
                    f"kept (e.g. {'; '.join(first)})")
             notes.append(msg)
             if self.warn:
                 warnings.warn(msg, DuplicatePartWarning, stacklevel=4)
-            key_text = accepted.loc[:, keys].astype("str").agg(" / ".join, axis=1).to_numpy(dtype=object)
+            key_text = np.full(len(mask), None, dtype=object)
+            key_text[mask] = _join_text(accepted.loc[mask, keys])
             fail.add(mask, keys[-1] if self.kind != "battery" else "model", key_text, "duplicate",
                      f"the same ({', '.join(keys)}) appears earlier in this table; the first row is kept", src)
+
+
+def _join_text(df: pd.DataFrame) -> np.ndarray:
+    """Row-wise "a / b / c" of the columns (vectorised string concatenation)."""
+    cols = [df[c].astype("str").fillna("-") for c in df.columns]
+    out = cols[0]
+    for c in cols[1:]:
+        out = out + " / " + c
+    return out.to_numpy(dtype=object)
 
 
 def _missing_column(f: S.Field, n: int):

@@ -39,6 +39,7 @@ the lines of a file (pandas string methods), not value by value.
 from __future__ import annotations
 
 import re
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -378,20 +379,23 @@ class ApcPlugin(VendorPlugin):
     def _read_xlsx(self, p: Path, vendor):
         import openpyxl
 
-        try:
-            # read_only + data_only: cached cell values only; formulas are never evaluated.
-            wb = openpyxl.load_workbook(p, read_only=True, data_only=True, keep_links=False)
-        except Exception as exc:  # openpyxl raises many types for a damaged file
-            raise SourceFormatError(f"{p.name}: not a readable xlsx workbook ({type(exc).__name__}: {exc})") from None
-        try:
-            if "PRODUCT LIST" not in wb.sheetnames:
-                raise SourceFormatError(
-                    f"{p.name}: no 'PRODUCT LIST' sheet (sheets: {', '.join(wb.sheetnames)}); "
-                    f"the apc plugin reads APC's PROP-DATA-FILE workbooks"
-                )
-            rows = list(wb["PRODUCT LIST"].iter_rows(values_only=True))
-        finally:
-            wb.close()
+        with warnings.catch_warnings():
+            # APC's workbooks carry Excel extensions openpyxl does not know; harmless for values.
+            warnings.filterwarnings("ignore", message="Unknown extension", category=UserWarning)
+            try:
+                # read_only + data_only: cached cell values only; formulas are never evaluated.
+                wb = openpyxl.load_workbook(p, read_only=True, data_only=True, keep_links=False)
+            except Exception as exc:  # openpyxl raises many types for a damaged file
+                raise SourceFormatError(f"{p.name}: not a readable xlsx workbook ({type(exc).__name__}: {exc})") from None
+            try:
+                if "PRODUCT LIST" not in wb.sheetnames:
+                    raise SourceFormatError(
+                        f"{p.name}: no 'PRODUCT LIST' sheet (sheets: {', '.join(wb.sheetnames)}); "
+                        f"the apc plugin reads APC's PROP-DATA-FILE workbooks"
+                    )
+                rows = list(wb["PRODUCT LIST"].iter_rows(values_only=True))
+            finally:
+                wb.close()
         if not rows:
             raise SourceFormatError(f"{p.name}: the PRODUCT LIST sheet is empty")
         header = [str(h).strip() if h is not None else f"column {i + 1}" for i, h in enumerate(rows[0])]

@@ -429,8 +429,8 @@ class CsvMappingPlugin(VendorPlugin):
 @dataclass
 class _Cells:
     header: list[str] | None
-    rows: list[list[str]]
-    locators: list[str]
+    table: pd.DataFrame  # the data records' cells as text ("" when empty), columns 0..width-1
+    locators: list[str]  # "line 17" / "row 17", one per record
     notes: list[str]
     issues: list[RowIssue]
 
@@ -464,35 +464,6 @@ def _sniff_delimiter(line: str, path: Path) -> str:
     return best if counts[best] else ","
 
 
-def _read_text(path: Path, m: Mapping) -> _Cells:
-    notes: list[str] = []
-    raw = _read_bytes(path)
-    text = _decode(raw, m.encoding, path, notes)
-    lines = text.splitlines(keepends=True)
-    body = lines[m.skip_rows:]
-    first = next((ln for ln in body if ln.strip()), "")
-    delimiter = m.delimiter or _sniff_delimiter(first, path)
-    reader = csv.reader(io.StringIO("".join(body)), delimiter=delimiter)
-    header, rows, locs, issues = None, [], [], []
-    prev = 0
-    try:
-        for rec in reader:
-            start = m.skip_rows + prev + 1
-            prev = reader.line_num
-            if not any(c.strip() for c in rec):
-                continue
-            if m.comment and rec[0].lstrip().startswith(m.comment):
-                continue
-            if m.header and header is None:
-                header = [c.strip() for c in rec]
-                continue
-            rows.append(rec)
-            locs.append(f"line {start}")
-    except csv.Error as exc:
-        raise SourceFormatError(f"{path}: line {m.skip_rows + prev + 1}: cannot split into cells ({exc}); check the quotes") from None
-    return _Cells(header, rows, locs, notes, issues)
-
-
 def _read_bytes(path: Path) -> bytes:
     try:
         return path.read_bytes()
@@ -502,6 +473,54 @@ def _read_bytes(path: Path) -> bytes:
         raise SourceFormatError(f"{path}: is a directory, not a table file") from None
     except OSError as exc:
         raise SourceFormatError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+
+
+def _records_fast(body: str, delimiter: str, nlines: int) -> pd.DataFrame | None:
+    """Every record with pandas' C parser, or None unless each record is exactly one line."""
+    if not body.strip():
+        return None
+    try:
+        df = pd.read_csv(
+            io.StringIO(body), sep=delimiter, header=None, dtype="str", keep_default_na=False, na_filter=False,
+            skip_blank_lines=False, quotechar='"', engine="c", index_col=False,
+        )
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, ValueError):
+        return None  # ragged rows, odd quoting: the exact (slower) reader handles them
+    return df.fillna("") if len(df) == nlines else None
+
+
+def _records_exact(body: str, delimiter: str, path: Path, first_line: int) -> tuple[pd.DataFrame, list[str]]:
+    """Every record with the csv module, locating multi-line records by their first line."""
+    reader = csv.reader(io.StringIO(body, newline=""), delimiter=delimiter)
+    rows, locs, prev = [], [], 0
+    try:
+        for rec in reader:
+            rows.append(rec)
+            locs.append(f"line {first_line + prev}")
+            prev = reader.line_num
+    except csv.Error as exc:
+        raise SourceFormatError(f"{path}: line {first_line + prev}: cannot split into cells ({exc}); check the quotes") from None
+    width = max((len(r) for r in rows), default=0)
+    table = pd.DataFrame([r + [""] * (width - len(r)) for r in rows], columns=range(width), dtype="str")
+    return table, locs
+
+
+def _read_text(path: Path, m: Mapping) -> _Cells:
+    notes: list[str] = []
+    text = _decode(_read_bytes(path), m.encoding, path, notes).replace("\r\n", "\n").replace("\r", "\n")
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    body_lines = lines[m.skip_rows:]
+    body = "\n".join(body_lines) + "\n" if body_lines else ""
+    first = next((ln for ln in body_lines if ln.strip() and not (m.comment and ln.lstrip().startswith(m.comment))), "")
+    delimiter = m.delimiter or _sniff_delimiter(first, path)
+    table = _records_fast(body, delimiter, len(body_lines))
+    if table is not None:
+        locs = [f"line {m.skip_rows + k + 1}" for k in range(len(table))]
+    else:
+        table, locs = _records_exact(body, delimiter, path, m.skip_rows + 1)
+    return _cells(table, locs, m, delimiter, notes)
 
 
 def _xlsx_cell(v) -> str:
@@ -545,23 +564,49 @@ def _read_sheet(path: Path, m: Mapping) -> _Cells:
                     f"the sheets are: {', '.join(names)}"
                 )
             ws = wb[m.sheet]
-        header, rows, locs = None, [], []
-        for n, values in enumerate(ws.iter_rows(values_only=True), start=1):
-            if n <= m.skip_rows:
-                continue
-            rec = [_xlsx_cell(v) for v in values]
-            if not any(c.strip() for c in rec):
-                continue
-            if m.comment and rec[0].lstrip().startswith(m.comment):
-                continue
-            if m.header and header is None:
-                header = [c.strip() for c in rec]
-                continue
-            rows.append(rec)
-            locs.append(f"row {n}")
+        rows = [[_xlsx_cell(v) for v in values] for values in ws.iter_rows(min_row=m.skip_rows + 1, values_only=True)]
     finally:
         wb.close()
-    return _Cells(header, rows, locs, [], [])
+    width = max((len(r) for r in rows), default=0)
+    table = pd.DataFrame([r + [""] * (width - len(r)) for r in rows], columns=range(width), dtype="str")
+    locs = [f"row {m.skip_rows + k + 1}" for k in range(len(rows))]
+    return _cells(table, locs, m, ", ", [])
+
+
+def _cells(table: pd.DataFrame, locs: list[str], m: Mapping, delimiter: str, notes: list[str]) -> _Cells:
+    """Drop blank and comment records, take the header, set aside rows with too many cells."""
+    table = table.fillna("").astype("str")
+    table.columns = range(table.shape[1])
+    locs_a = np.asarray(locs, dtype=object)
+    stripped = table.apply(lambda c: c.str.strip()) if table.shape[1] else table
+    keep = (stripped != "").any(axis=1).to_numpy() if table.shape[1] else np.zeros(len(table), bool)
+    if m.comment and table.shape[1]:
+        keep &= ~stripped[0].str.startswith(m.comment).to_numpy()
+    table, stripped, locs_a = table[keep], stripped[keep], locs_a[keep]
+    header, issues = None, []
+    if m.header:
+        if len(table):
+            cells = stripped.iloc[0].tolist()
+            width = max((j + 1 for j, c in enumerate(cells) if c), default=0)
+            header = cells[:width]
+            table, stripped, locs_a = table.iloc[1:], stripped.iloc[1:], locs_a[1:]
+        else:
+            header, width = [], 0
+        extra = (stripped.iloc[:, width:] != "").any(axis=1).to_numpy() if table.shape[1] > width else np.zeros(len(table), bool)
+        for i in np.flatnonzero(extra):
+            rec = table.iloc[i].tolist()
+            last = max(j for j, c in enumerate(rec) if c.strip())
+            issues.append(RowIssue(
+                locs_a[i], "", delimiter.join(rec[: last + 1]), "shape",
+                f"the row has {last + 1} cells but the header has {width}: a value probably contains the delimiter "
+                f"{delimiter.strip() or delimiter!r} (an unquoted decimal comma?); quote that value or use another delimiter",
+                m.kind,
+            ))
+        table, locs_a = table[~extra].iloc[:, :width], locs_a[~extra]
+        if table.shape[1] < width:  # a header wider than every data row
+            for j in range(table.shape[1], width):
+                table[j] = ""
+    return _Cells(header, table.reset_index(drop=True), locs_a.tolist(), notes, issues)
 
 
 def _resolve(spec: ColumnSpec, header: list[str] | None, width: int, m: Mapping, path: Path) -> int:
@@ -609,49 +654,50 @@ def _normalise_numbers(s: pd.Series, decimal: str) -> pd.Series:
 def _convert(raw: pd.Series, spec: ColumnSpec, fld: schema.Field, m: Mapping, locs, source_col: str, issues: list):
     """One source column to its canonical dtype in SI; failing cells become RowIssues."""
     text = raw.str.strip()
-    missing = text.str.casefold().isin(MISSING)
-    dtype = pandas_dtype(fld)
+    missing = text.str.lower().isin(MISSING).to_numpy()
 
     def issue(mask, message):
-        for i in np.flatnonzero(mask.to_numpy()):
+        for i in np.flatnonzero(mask):
             value = raw.iat[i]
             issues.append(RowIssue(locs[i], source_col, value, "parse", message(value), m.kind))
 
     if fld.type == pa.string():
         return text.where(~missing).astype("str")
     if fld.type == pa.bool_():
-        low = text.str.casefold()
+        low = text.str.lower()
         out = pd.Series(pd.NA, index=raw.index, dtype="boolean")
         out[low.isin(("true", "yes", "y", "t", "1", "x"))] = True
         out[low.isin(("false", "no", "n", "f", "0"))] = False
         issue(
-            out.isna() & ~missing,
+            out.isna().to_numpy() & ~missing,
             lambda v: f"{v!r} is not true/false (column {source_col!r} -> {spec.key}); write yes/no, true/false or 1/0",
         )
         return out
-    formula = text.str.startswith("=") & ~missing
-    clean = _normalise_numbers(text, m.decimal)
-    if fld.type == pa.int64() and spec.key in _CELL_COUNT_FIELDS:
-        clean = clean.str.replace(_CELL_COUNT, r"\1", regex=True)
-    elif fld.unit == "1/h":
-        clean = clean.str.replace(_C_RATING, r"\1", regex=True)
-    elif fld.unit == "USD":
-        clean = clean.str.replace(_CURRENCY, "", regex=True)
-    num = pd.to_numeric(clean.where(~(missing | formula)), errors="coerce").astype("float64")
+    formula = text.str.startswith("=").to_numpy() & ~missing
+    # Plain numbers parse in one vectorised call; only the other cells (decimal commas,
+    # "6S", "25C", "$12", "35 g") are looked at more closely.
+    num = pd.to_numeric(text.where(~(missing | formula)), errors="coerce").to_numpy(dtype=float, na_value=np.nan)
+    todo = np.flatnonzero(np.isnan(num) & ~missing & ~formula)
     values = num * spec.factor
-    bad = (num.isna() | ~np.isfinite(num)) & ~missing & ~formula
-    # Cells may carry their own unit ("35 g", "85 %"): read those with pint (only the
-    # few failing cells are looked at one by one).
-    for i in np.flatnonzero(bad.to_numpy()) if fld.unit not in ("", "USD", "1/h") else ():
-        cell = clean.iat[i]
-        if not re.search(r"[A-Za-z%\"]", cell):
-            continue
-        try:
-            values.iat[i] = units.parse_quantity(cell, fld.unit, what=spec.key) * spec.scale
-        except UnitError:
-            continue
-        bad.iat[i] = False
-    values = values.where(~bad & ~formula)
+    bad = np.zeros(len(num), dtype=bool)
+    if todo.size:
+        clean = _normalise_numbers(text.iloc[todo], m.decimal)
+        if fld.type == pa.int64() and spec.key in _CELL_COUNT_FIELDS:
+            clean = clean.str.replace(_CELL_COUNT, r"\1", regex=True)
+        elif fld.unit == "1/h":
+            clean = clean.str.replace(_C_RATING, r"\1", regex=True)
+        elif fld.unit == "USD":
+            clean = clean.str.replace(_CURRENCY, "", regex=True)
+        again = pd.to_numeric(clean, errors="coerce").to_numpy(dtype=float, na_value=np.nan)
+        values[todo] = again * spec.factor
+        for i, cell in zip(todo[np.isnan(again)], clean[np.isnan(again)]):
+            # A cell with its own unit ("35 g", "85 %") overrides the column's unit.
+            try:
+                values[i] = _quantity(cell, fld) * spec.scale
+            except UnitError:
+                bad[i] = True
+    bad |= ~np.isfinite(values) & ~np.isnan(num) | (np.isnan(values) & ~missing & ~formula)
+    values[bad | formula] = np.nan
     unit_txt = spec.unit or fld.unit or "no unit"
     issue(
         formula,
@@ -663,11 +709,12 @@ def _convert(raw: pd.Series, spec: ColumnSpec, fld: schema.Field, m: Mapping, lo
         lambda v: f"{v!r} is not a number (column {source_col!r} -> {spec.key} [{unit_txt}]); write a plain number "
         f"such as 12.5 (decimal point or comma), or leave the cell empty if unknown",
     )
+    out = pd.Series(values, index=raw.index, dtype="float64")
     if fld.type == pa.int64():
-        frac = values.notna() & (values - values.round()).abs().gt(1e-9 * values.abs().clip(lower=1.0))
+        frac = (out.notna() & (out - out.round()).abs().gt(1e-9 * out.abs().clip(lower=1.0))).to_numpy()
         issue(frac, lambda v: f"{v!r} is not a whole number (column {source_col!r} -> {spec.key}); write e.g. 6")
-        return values.where(~frac).round().astype("Int64")
-    return values.astype(dtype)
+        return out.where(~frac).round().astype("Int64")
+    return out
 
 
 def _constant_series(value, fld: schema.Field, n: int) -> pd.Series:
@@ -697,42 +744,25 @@ def read_table(path, m: Mapping, *, vendor: str | None = None) -> ReadResult:
         raise SourceFormatError(f"{path}: old Excel .xls files are not read; save the sheet as .xlsx or export it as CSV")
     else:
         cells = _read_text(path, m)
-    issues, notes = cells.issues, cells.notes
-    width = len(cells.header) if cells.header is not None else max((len(r) for r in cells.rows), default=0)
+    table, locs, issues = cells.table, cells.locators, cells.issues
+    width = table.shape[1]
     index = {s.key: _resolve(s, cells.header, width, m, path) for s in m.columns}
-
-    keep, rows, locs = [], cells.rows, cells.locators
-    for i, rec in enumerate(rows):
-        extra = [c for c in rec[width:] if c.strip()]
-        if cells.header is not None and extra:
-            issues.append(RowIssue(
-                locs[i], "", "; ".join(rec), "shape",
-                f"the row has {len(rec)} cells but the header has {width}: a value probably contains the delimiter "
-                f"(an unquoted decimal comma?); quote that value or use another delimiter", m.kind,
-            ))
-            continue
-        keep.append(i)
-    rows = [rows[i] + [""] * (width - len(rows[i])) if len(rows[i]) < width else rows[i][:width] for i in keep]
-    locs = [locs[i] for i in keep]
-    table = pd.DataFrame(rows, columns=range(width), dtype="str") if rows else pd.DataFrame(
-        {j: pd.Series([], dtype="str") for j in range(width)}
-    )
     header = cells.header or [f"column {j + 1}" for j in range(width)]
 
     out: dict[str, pd.Series] = {}
     for s in m.columns:
         j = index[s.key]
-        out[s.key] = _convert(table[j].reset_index(drop=True), s, fields[s.key], m, locs, header[j], issues)
+        out[s.key] = _convert(table[j], s, fields[s.key], m, locs, header[j], issues)
     n = len(locs)
     for key, value in m.constants.items():
         out[key] = _constant_series(value, fields[key], n)
     if vendor:
-        if "vendor" in out:
-            out["vendor"] = out["vendor"].fillna(vendor) if "vendor" not in m.constants else out["vendor"]
-        else:
+        if "vendor" not in out:
             out["vendor"] = _constant_series(vendor, fields["vendor"], n)
+        elif "vendor" not in m.constants:
+            out["vendor"] = out["vendor"].fillna(vendor)
     ordered = {name: out[name] for name in fields if name in out}
     ordered["source_row"] = pd.Series(locs, dtype="str")
     df = pd.DataFrame(ordered)
-    notes.append(f"{path.name}: {n} {m.kind} rows read with mapping {m.path.name if m.path else '(given)'}")
+    notes = cells.notes + [f"{path.name}: {n} {m.kind} rows read with mapping {m.path.name if m.path else '(given)'}"]
     return ReadResult(tables={m.kind: df}, issues=issues, notes=notes)

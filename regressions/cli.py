@@ -173,6 +173,11 @@ def compare_command(lawset, other, points, laws_file, fmt):
     if fmt == "csv":
         _emit(preds, "csv")
         return
+    from .report import prediction_tables
+
     _emit(coefs, None)
-    click.echo("")
-    _emit(preds, None)
+    if preds.empty:
+        click.echo("\n(no role with two different laws and a common domain to predict over)")
+    for title, table in prediction_tables(preds):
+        click.echo(f"\n{title}:")
+        _emit(table, None)

@@ -51,9 +51,11 @@ class FitOptions:
     random_state : int       Seed of the bootstrap (and RANSAC), for reproducible artefacts.
     min_points : int         Least rows per law or group; the bar is max(min_points, params + 3).
     huber_epsilon : float    Huber threshold in units of the scale (1.35: 95 % efficiency).
-    ransac_threshold : float Outlier threshold of robust fits in robust residual sigmas
-                             (1.4826 MAD): the RANSAC inlier band, and the rows a Huber
-                             fit reports as outliers and leaves out of its statistics.
+    ransac_threshold : float Outlier threshold of robust fits, in robust sigmas
+                             (1.4826 MAD) of log(y / y_hat): the RANSAC inlier band, and
+                             the rows a Huber fit reports as outliers and leaves out of
+                             its statistics. Log units for every form, because catalog
+                             scatter is multiplicative.
     """
 
     robust: str | None = None
@@ -101,7 +103,7 @@ class FitResult:
 
 
 # ------------------------------------------------------------------ building
-def _linear_estimator(options: FitOptions):
+def _linear_estimator(options: FitOptions, *, log_loss: bool = False):
     from sklearn.linear_model import HuberRegressor, LinearRegression, RANSACRegressor
     from sklearn.pipeline import Pipeline
     from sklearn.preprocessing import StandardScaler
@@ -110,10 +112,16 @@ def _linear_estimator(options: FitOptions):
         # Huber's scale is estimated jointly; standardising keeps L-BFGS well conditioned.
         return Pipeline([("scale", StandardScaler()), ("fit", HuberRegressor(epsilon=options.huber_epsilon, alpha=0.0, max_iter=2000))])
     if options.robust == "ransac":
-        return Pipeline(
-            [("scale", StandardScaler()), ("fit", RANSACRegressor(LinearRegression(), max_trials=1000, stop_probability=1.0, random_state=options.random_state))]
+        ransac = RANSACRegressor(
+            LinearRegression(),
+            max_trials=1000,
+            stop_probability=1.0,  # the default stops after a handful of trials on clean-looking data
+            loss=ransac_log_loss if log_loss else "absolute_error",
+            random_state=options.random_state,
         )
-    return Pipeline([("fit", LinearRegression())])
+        return Pipeline([("scale", StandardScaler()), ("fit", ransac)])
+    # Standardising also keeps polynomial columns (x, x^2, x^3 in mm...) well conditioned.
+    return Pipeline([("scale", StandardScaler()), ("fit", LinearRegression())])
 
 
 def build_estimator(law: Law, options: FitOptions = FitOptions()):
@@ -122,7 +130,8 @@ def build_estimator(law: Law, options: FitOptions = FitOptions()):
     from sklearn.pipeline import Pipeline
     from sklearn.preprocessing import FunctionTransformer, PolynomialFeatures
 
-    inner = _linear_estimator(options)
+    # power laws are fitted in log space already; the others get RANSAC's loss in log units
+    inner = _linear_estimator(options, log_loss=law.form != "power")
     if law.form == "linear":
         return inner
     if law.form == "power":
@@ -266,9 +275,7 @@ def _fit_one(law: Law, x_si: np.ndarray, y_si: np.ndarray, group, options: FitOp
     if options.robust == "huber":
         # Huber's own `outliers_` flags every residual beyond epsilon sigmas (about a
         # fifth of clean normal data); gross outliers are those beyond k robust sigmas.
-        res = _residual(law, y, yhat)
-        mad = 1.4826 * float(np.median(np.abs(res - np.median(res))))
-        inlier = np.abs(res - np.median(res)) <= options.ransac_threshold * mad if mad > 0 else np.ones(len(y), bool)
+        inlier = _outliers_by_log_residual(y, yhat, options.ransac_threshold)
     if inlier is None:
         inlier = np.ones(len(y), dtype=bool)
     st = _stats(law, x[inlier], y[inlier], yhat[inlier])
@@ -288,11 +295,42 @@ def _fit_one(law: Law, x_si: np.ndarray, y_si: np.ndarray, group, options: FitOp
     return GroupFit(group=group, estimator=est, coefficients=coefficients, x=x_si, y=y_si, inlier=inlier, stats=st)
 
 
-def _residual(law: Law, y: np.ndarray, yhat: np.ndarray) -> np.ndarray:
-    """Residuals in the fitted space (log space for power laws)."""
-    if law.form == "power":
-        return np.log(y) - np.log(np.clip(yhat, 1e-300, None))
-    return y - yhat
+def _log_residual(y: np.ndarray, yhat: np.ndarray) -> np.ndarray:
+    """log(y / y_hat); a non-positive prediction gives +inf (always an outlier of that model)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(yhat > 0, np.log(y / np.where(yhat > 0, yhat, 1.0)), np.inf)
+
+
+def ransac_log_loss(y_true: np.ndarray, y_pred: np.ndarray) -> np.ndarray:
+    """RANSAC loss of laws fitted in original units: |log(y / y_hat)|.
+
+    Catalog scatter is multiplicative (a 10 kWh pack scatters by more grams than a
+    1 Wh one), so an absolute band would call the largest parts outliers; a band in
+    log space treats every size alike, as the spread does.
+    """
+    return np.abs(_log_residual(y_true, y_pred))
+
+
+def _robust_sigma(res: np.ndarray) -> tuple[float, float]:
+    """(median, 1.4826 MAD) of the finite residuals."""
+    r = res[np.isfinite(res)]
+    if r.size == 0:
+        return 0.0, 0.0
+    med = float(np.median(r))
+    return med, 1.4826 * float(np.median(np.abs(r - med)))
+
+
+def _outliers_by_log_residual(y: np.ndarray, yhat: np.ndarray, k: float) -> np.ndarray:
+    """Inlier mask: log(y / y_hat) within k robust sigmas of its median.
+
+    Rows where the law itself predicts a non-positive value (e.g. a linear ESC-mass law
+    below its intercept current) are kept: that is the law's defect, not the row's.
+    """
+    res = _log_residual(y, yhat)
+    med, sig = _robust_sigma(res)
+    if sig == 0:
+        return np.ones(len(y), dtype=bool)
+    return ~np.isfinite(res) | (np.abs(res - med) <= k * sig)
 
 
 def _param_path(est, name: str) -> str:
@@ -300,18 +338,19 @@ def _param_path(est, name: str) -> str:
 
 
 def _ransac_threshold(law: Law, x: np.ndarray, y: np.ndarray, options: FitOptions) -> float:
-    """RANSAC inlier threshold in the fitted space: k robust sigmas of a Huber fit's residuals.
+    """RANSAC inlier threshold: k robust sigmas of the log residuals of a Huber fit.
 
     scikit-learn's default (the MAD of the target itself) would call almost every row an
-    inlier of a steep law; the residual scale is what separates gross outliers.
+    inlier of a steep law; the residual scale is what separates gross outliers. For
+    power laws the fit is already in log space; for the others the loss is
+    :func:`ransac_log_loss`, so the threshold is in log units for every form.
     """
     huber = build_estimator(law, replace(options, robust="huber"))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         huber.fit(x, y)
-    res = _residual(law, y, huber.predict(x))
-    mad = 1.4826 * float(np.median(np.abs(res - np.median(res))))
-    return options.ransac_threshold * mad if mad > 0 else 1e-12
+    _, sig = _robust_sigma(_log_residual(y, huber.predict(x)))
+    return options.ransac_threshold * sig if sig > 0 else 1e-12
 
 
 def minimum_points(law: Law, options: FitOptions = FitOptions()) -> int:
@@ -454,7 +493,7 @@ def fit_lawset(
     """Fit several laws, each on the table of its kind, into a :class:`LawSet`.
 
     Laws that cannot be fitted (too few rows, no table of their kind) are listed in
-    ``failures``; a role none of the fitted laws serves is taken from ``fill_from``
+    ``failures``; every role of ``fill_from`` that no fitted law serves is taken from it
     (the paper's set by default), marked ``origin = "<set> (not fitted: reason)"``, so
     the sizing engine always gets a complete set. ``roles`` overrides role -> law name.
     """
@@ -478,8 +517,7 @@ def fit_lawset(
     filled = {}
     if fill_from is not None:
         base = load_lawset(fill_from) if not isinstance(fill_from, LawSet) else fill_from
-        wanted = {law.role for law in laws if law.role}
-        for role in sorted(wanted - set(role_map)):
+        for role in [r for r in base.roles if r not in role_map]:
             if role in base.roles:
                 src = base.law(role)
                 why = "; ".join(failures.get(l_.name, "") for l_ in laws if l_.role == role and l_.name in failures)

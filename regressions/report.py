@@ -6,6 +6,7 @@ Pure functions from laws to DataFrames; the CLI and the report script render the
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -118,23 +119,27 @@ def _grid(lo: float, hi: float, n: int) -> np.ndarray:
 def compare_lawsets(a: LawSet, b: LawSet, *, points: int = 5, series=None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Coefficients side by side, and predictions over the common domain.
 
-    Returns ``(coefficients, predictions)``. The prediction grid of each role runs over
-    the intersection of the two laws' domains of the role's input (the known one when
-    only one law has a domain); battery laws are compared per cell count the two sets
-    share (grouped laws) or at ``series`` (default 3, 4, 6).
+    Returns ``(coefficients, predictions)``; ``predictions`` is long-form (one row per
+    role, group and input value, with the input and output units as columns). The grid
+    of each role runs over the intersection of the two laws' domains of the role's input
+    (the known one when only one law has a domain); battery laws are compared per cell
+    count the two sets share (grouped laws) or at ``series`` (default 3, 4, 6). Roles
+    whose two laws are the same law are listed once (set "both") and not predicted.
     """
     coef_rows, pred_rows = [], []
     na, nb = (a.name, b.name) if a.name != b.name else (f"{a.name} (1)", f"{b.name} (2)")
+    keys = ("role", "law", "group", "form", "coefficients", "kappa", "n", "R2", "domain", "origin")
     for role in ROLES:
         if role not in a.roles or role not in b.roles:
             continue
         la, lb = a.law(role), b.law(role)
-        for law, which in ((la, na), (lb, nb)):
+        same = replace(la, name=lb.name, origin=lb.origin) == lb  # same curve, whatever its provenance
+        for law, which in (((la, "both"),) if same else ((la, na), (lb, nb))):
             for r in law_rows(law, role):
-                coef_rows.append({"set": which, **{k: r[k] for k in ("role", "law", "group", "form", "coefficients", "kappa", "n", "R2", "domain")}})
+                coef_rows.append({"set": which, **{k: r[k] for k in keys}})
         feat = ROLE_INPUT[role]
         ref = lb if feat in lb.features else la
-        if feat not in ref.features:
+        if same or feat not in ref.features:
             continue
         unit = ref.feature_units[ref.features.index(feat)]
         fac = unit_factor(unit)
@@ -142,7 +147,7 @@ def compare_lawsets(a: LawSet, b: LawSet, *, points: int = 5, series=None) -> tu
         tfac = unit_factor(tunit)
         groups = [None]
         if role.startswith("battery"):
-            shared = [g for g in la.groups if la.group == "series" and any(str(g) == str(h) for h in lb.groups)] if lb.group == "series" else []
+            shared = [g for g in la.groups if any(str(g) == str(h) for h in lb.groups)] if la.group == lb.group == "series" else []
             groups = shared or list(series or (3, 4, 6))
         for g in groups:
             da = _feature_domain(la, feat, g if la.group else None) if feat in la.features else None
@@ -153,26 +158,41 @@ def compare_lawsets(a: LawSet, b: LawSet, *, points: int = 5, series=None) -> tu
             lo, hi = max(d[0] for d in doms), min(d[1] for d in doms)
             if lo >= hi:
                 continue
-            lo = max(lo, hi * 1e-3)  # a printed domain starting at 0: start the grid above it
+            lo = max(lo, hi * 1e-2)  # a printed domain starting at 0: start the grid above it
             x = _grid(lo, hi, points)
             if role.startswith("battery"):
                 ya = a._battery(role, x, np.full(x.shape, int(g)))
                 yb = b._battery(role, x, np.full(x.shape, int(g)))
             else:
-                ya, yb = a.predict(role, **{_arg(role): x}), b.predict(role, **{_arg(role): x})
+                ya, yb = a.predict(role, **{feat: x}), b.predict(role, **{feat: x})
             for xi, yai, ybi in zip(x, np.atleast_1d(ya), np.atleast_1d(yb)):
                 pred_rows.append(
                     {
                         "role": role,
                         "group": "" if g is None else f"series={g}",
-                        "input": f"{feat} = {xi / fac:.4g} {unit}",
-                        f"{na} [{tunit}]": yai / tfac,
-                        f"{nb} [{tunit}]": ybi / tfac,
+                        "input": feat,
+                        "input_unit": unit,
+                        "x": xi / fac,
+                        na: yai / tfac,
+                        nb: ybi / tfac,
+                        "unit": tunit,
                         "ratio": yai / ybi if ybi else math.nan,
                     }
                 )
     return pd.DataFrame(coef_rows), pd.DataFrame(pred_rows)
 
 
-def _arg(role: str) -> str:
-    return ROLE_INPUT[role]
+def prediction_tables(preds: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """Split long-form predictions into one table per role and group, units in headers."""
+    out = []
+    if preds.empty:
+        return out
+    sets = [c for c in preds.columns if c not in ("role", "group", "input", "input_unit", "x", "unit", "ratio")]
+    for (role, group), d in preds.groupby(["role", "group"], sort=False):
+        inp, iu, tu = d["input"].iloc[0], d["input_unit"].iloc[0], d["unit"].iloc[0]
+        t = pd.DataFrame({f"{inp} [{iu}]": d["x"].to_numpy()})
+        for s_ in sets:
+            t[f"{s_} [{tu}]"] = d[s_].to_numpy()
+        t["ratio [-]"] = d["ratio"].to_numpy()
+        out.append((f"{role}" + (f" ({group})" if group else ""), t))
+    return out

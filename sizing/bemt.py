@@ -204,12 +204,12 @@ class RotorPerformance:
     @property
     def ct_omega(self):
         """C_T = T/(rho pi Omega^2 R^4) (Vu et al. 2019 eq. 16). [-]"""
-        return self.ct * 16.0 / np.pi**3
+        return self.ct * 4.0 / np.pi**3
 
     @property
     def cp_omega(self):
         """C_P = P/(rho pi Omega^3 R^5). [-]"""
-        return self.cp * 32.0 / np.pi**4
+        return self.cp * 4.0 / np.pi**4
 
     @property
     def cq_omega(self):

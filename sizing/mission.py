@@ -413,19 +413,19 @@ VARIABLES = {
 
 def _did_you_mean(key: str, options) -> str:
     close = difflib.get_close_matches(key, list(options), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def _where_else(key: str, section: str) -> str:
     """Suggest a key from another section (a key written in the wrong table)."""
     for sec, keys in SPEC.items():
         if sec != section and key in keys:
-            return f"; {key!r} belongs in {'the top level' if not sec else '[' + sec + ']'}"
+            return f" ({key!r} belongs in {'the top level' if not sec else '[' + sec + ']'})"
     every = {k: s for s, ks in SPEC.items() for k in ks}
     close = difflib.get_close_matches(key, list(every), n=1, cutoff=0.7)
     if close and every[close[0]] != section:
         s = every[close[0]]
-        return f"; did you mean {close[0]!r} in {'the top level' if not s else '[' + s + ']'}?"
+        return f" (did you mean {close[0]!r} in {'the top level' if not s else '[' + s + ']'}?)"
     return ""
 
 

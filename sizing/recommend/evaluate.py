@@ -67,13 +67,20 @@ class Segment:
 
     duration [s]; thrust_ratio: thrust over weight (1 for hover, > 1 for climb);
     mass_drop: payload already released at this point [kg]; drag: horizontal drag to
-    balance (forward flight) [N]; full_throttle: flown at full throttle.
+    balance (forward flight) [N]; climb_rate: vertical speed [m/s]; speed: airspeed
+    [m/s]; full_throttle: flown at full throttle.
+
+    Power charged: the static rotor at the thrust sqrt(W^2 + D^2) plus the work rate
+    T v_climb + D V, with no credit for the induced-power relief of forward flight
+    (conservative at spraying speeds).
     """
 
     duration: float
     thrust_ratio: float = 1.0
     mass_drop: float = 0.0
     drag: float = 0.0
+    climb_rate: float = 0.0
+    speed: float = 0.0
     full_throttle: bool = False
     label: str = "hover"
 
@@ -107,7 +114,7 @@ class Requirements:
     esc_sustained_margin: float = 1.2  # ESC continuous >= this x highest sustained current
     esc_burst_margin: float = 1.1  # ESC burst >= this x full-throttle current
     battery_margin: float = 1.1  # C-rating current >= this x full-throttle current
-    max_parallel_packs: int = 4
+    max_parallel_packs: int = 2
     max_series_packs: int = 4
     cell_max_voltage: float = 4.2  # [V] for the voltage limits of motors and ESCs
     esc_burst_default: float = 1.1  # burst = this x continuous when unknown (Vu 2019: 1.1-1.7)
@@ -158,8 +165,8 @@ def gtow(parts: Parts, req: Requirements, im, ip, esc_mass, ib):
     return total / req.closure_divisor
 
 
-def _hover(parts, req, im, ip, thrust, r_esc, iterations=3):
-    """Motor-side hover point for a thrust per rotor; independent of the battery."""
+def _hover(parts, req, im, ip, thrust, r_esc, iterations=3, extra_power=0.0):
+    """Motor-side point for a thrust per rotor (static rotor + extra shaft power [W])."""
     tab = parts.table
     kt0 = parts.prop["kt0"][ip]
     kq0 = parts.prop["kq0"][ip]
@@ -170,7 +177,7 @@ def _hover(parts, req, im, ip, thrust, r_esc, iterations=3):
         w = np.sqrt(thrust / (kt0 * ct))
     ct, cp = tab.coefficients(ip, w)
     i0 = mm.no_load_current_at_speed(parts.motor["i0"][im], w, parts.motor["w_ref"][im], req.no_load_exponent)
-    current = kq0 * cp * w * w * kv + i0
+    current = (kq0 * cp * w * w + extra_power / w) * kv + i0
     v_motor = w / kv + current * parts.motor["rm"][im]
     power = current * (v_motor + current * r_esc)  # drawn from the bus per rotor [W]
     return w, current, v_motor, power
@@ -272,7 +279,8 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
             continue
         w_s = (m - seg.mass_drop) * G * seg.thrust_ratio
         thrust = np.sqrt(w_s * w_s + seg.drag * seg.drag) / n
-        _, i_ms, _, p_s = _hover(parts, req, im, ip, thrust, r_e)
+        extra = thrust * seg.climb_rate + seg.drag * seg.speed / n
+        _, i_ms, _, p_s = _hover(parts, req, im, ip, thrust, r_e, extra_power=extra)
         i_seg, _, ok = _bus(n * p_s + req.auxiliary_power, v_oc, r_b)
         charge = charge + np.where(ok, i_seg, np.inf) * seg.duration
         sustained = np.maximum(sustained, np.where(ok, i_ms, np.inf))
@@ -351,8 +359,15 @@ def first_failure(margins: dict) -> np.ndarray:
     return out
 
 
+#: Limits that are ranges of a catalog rating (cells, diameters): pass or fail, they are
+#: not "margins" a build is close to, so the tightest margin is taken over the others.
+CATEGORICAL = ("prop_frame", "prop_motor_range", "cells_motor", "cells_esc")
+
+
 def tightest(margins: dict):
-    """(index of the tightest checkable limit, its margin) per build."""
-    stack = np.stack([np.where(np.isfinite(margins[n]), margins[n], np.inf) for n in LIMIT_NAMES])
+    """(index into LIMIT_NAMES of the tightest checkable continuous limit, its margin)."""
+    names = [n for n in LIMIT_NAMES if n not in CATEGORICAL]
+    stack = np.stack([np.where(np.isfinite(margins[n]), margins[n], np.inf) for n in names])
     k = np.argmin(stack, axis=0)
-    return k, np.take_along_axis(stack, k[None], axis=0)[0]
+    idx = np.array([LIMIT_NAMES.index(n) for n in names])
+    return idx[k], np.take_along_axis(stack, k[None], axis=0)[0]

@@ -41,10 +41,15 @@ def _col(df: pd.DataFrame, name: str, default=np.nan) -> np.ndarray:
 
 
 def _fill(values, estimate, what, notes):
+    """Fill NaNs of ``values`` from ``estimate`` (an array, or a callable of the missing mask)."""
     missing = ~np.isfinite(values)
-    if missing.any():
-        notes.append(f"{what}: estimated for {int(missing.sum())} of {values.size}")
-    return np.where(missing, estimate, values)
+    if not missing.any():
+        return values
+    notes.append(f"{what}: estimated for {int(missing.sum())} of {values.size}")
+    out = values.copy()
+    est = estimate(missing) if callable(estimate) else np.broadcast_to(estimate, values.shape)[missing]
+    out[missing] = est
+    return out
 
 
 def prepare_parts(
@@ -56,7 +61,7 @@ def prepare_parts(
     *,
     performance: pd.DataFrame | None = None,
     laws=None,
-    prop_model: str = "auto",
+    prop_model: str = "generic",
 ) -> Parts:
     """Arrays of every part and battery configuration, in SI, with fallbacks filled."""
     for kind, df in (("motor", motors), ("propeller", props), ("esc", escs), ("battery", batteries)):
@@ -102,7 +107,7 @@ def prepare_parts(
     ct_ref, _ = table.coefficients(np.arange(len(props)), np.full(len(props), 3000 * u.RPM))
     prop = {
         "diameter": dia,
-        "mass": _fill(_col(props, "mass"), np.asarray(laws.propeller_mass(dia), dtype=float), "propeller mass (law, eq 9)", notes),
+        "mass": _fill(_col(props, "mass"), lambda miss: np.asarray(laws.propeller_mass(dia[miss]), dtype=float), "propeller mass (law, eq 9)", notes),
         "max_speed": _col(props, "max_speed"),
         "price": _col(props, "price"),
         "kt0": req.density * dia**4 / (2 * np.pi) ** 2,
@@ -115,7 +120,7 @@ def prepare_parts(
         "continuous": cont,
         "burst": _fill(_col(escs, "burst_current"), req.esc_burst_default * cont, f"ESC burst current ({req.esc_burst_default} x continuous)", notes),
         "mass": _col(escs, "mass"),
-        "resistance": _fill(_col(escs, "resistance"), np.asarray(laws.esc_resistance(cont), dtype=float), "ESC resistance (law, eq 3)", notes),
+        "resistance": _fill(_col(escs, "resistance"), lambda miss: np.asarray(laws.esc_resistance(cont[miss]), dtype=float), "ESC resistance (law, eq 3)", notes),
         "min_cells": _col(escs, "min_cells"),
         "max_cells": _col(escs, "max_cells"),
         "max_voltage": _col(escs, "max_voltage"),

@@ -8,12 +8,14 @@ in this order:
    J = 0 for the same vendor and model, interpolated in log(rpm) and held constant
    outside the measured range. Computed tables (APC PER3, ``measured=False``) are never
    used: they over-predict carbon multirotor propellers by 20-60 %.
-2. ``bemt``: the project's blade-element model (``rotorbase.sizing.bemt``) on the
+2. ``generic`` (default): :func:`generic_static_coefficients`, a global regression of
+   measured static CT and CP on pitch/diameter, blade count and a Reynolds-like speed
+   term, corrected per propeller class (carbon / other) by :data:`CLASS_CALIBRATION`;
+3. ``bemt`` (on request): the project's blade-element model (``rotorbase.sizing.bemt``) on the
    generic chord and twist scaled to the propeller's diameter, pitch and blade count,
-   one vectorised solve for all propellers x speeds, times the global calibration of
-   :data:`BEMT_CALIBRATION`.
-3. ``generic``: :func:`generic_static_coefficients`, a global regression of measured
-   static CT and CP on pitch/diameter, blade count and a Reynolds-like speed term.
+   one vectorised solve for all propellers x speeds, times :data:`BEMT_CALIBRATION`.
+   On the bench tables it under-predicts thrust by ~27 % and current by ~38 % (median),
+   against 13-20 % for the calibrated generic model (benchmarks/validate_bench.py).
 
 The tables live on one log-uniform speed grid shared by all propellers, so a lookup is
 an index computation and two gathers (no search), vectorised over any array of
@@ -48,16 +50,31 @@ GENERIC_RE_EXPONENT = (0.104, -0.056)
 GENERIC_RE_REFERENCE = 4472.0 * u.RPM * (9.0 * u.INCH) ** 2  # [rad/s m^2]
 GENERIC_RE_CLIP = (0.2, 5.0)
 
-#: Global multiplicative calibration of the BEMT path, per propeller class. 1.0 means
-#: no correction (the rotor owner's model is used as it is); see the validation report
-#: in benchmarks/validate_bench.py for how the generic paths compare with bench data.
+#: Global multiplicative calibration of the BEMT path. 1.0: the rotor owner's model
+#: (with its own GENERIC_CALIBRATED shape) is used as it is.
 BEMT_CALIBRATION = {"ct": 1.0, "cp": 1.0}
+
+#: Calibration of the generic model per propeller class, (CT factor, CP factor). The
+#: UIUC fit describes mostly plastic sport and slow-flyer propellers ("other": no
+#: correction); carbon multirotor propellers give markedly less thrust and absorb less
+#: power at the same speed. The carbon factors are fitted once on the carbon-propeller
+#: bench tables of benchmarks/validate_bench.py (T-Motor and KDE manufacturer tables,
+#: CTU, MIT; --calibrate: the median measured/predicted thrust ratio gives the CT
+#: factor, the CP factor is the one whose median supply-current ratio is 1) and checked
+#: there by leave-one-source-out cross-validation. Global per class, never per propeller.
+CLASS_CALIBRATION = {"carbon": (0.687, 0.788), "other": (1.0, 1.0)}
+
+
+def propeller_class(material) -> np.ndarray:
+    """'carbon' for carbon-fibre propellers (material or model naming CF), else 'other'."""
+    m = pd.Series(material, dtype="string").fillna("").str.lower()
+    return np.where(m.str.contains(r"carbon|\bcf\b", regex=True).to_numpy(dtype=bool), "carbon", "other")
 
 #: Speed grid of the tables: 300 to 60,000 rpm, log-uniform.
 GRID_MIN_RPM, GRID_MAX_RPM, GRID_POINTS = 300.0, 60000.0, 48
 
 
-def generic_static_coefficients(diameter, pitch, blade_count, rotational_speed):
+def generic_static_coefficients(diameter, pitch, blade_count, rotational_speed, prop_class=None):
     """Static (J = 0) CT and CP of a propeller known only by its size, generic model.
 
     Parameters
@@ -66,6 +83,8 @@ def generic_static_coefficients(diameter, pitch, blade_count, rotational_speed):
     pitch : numeric              Geometric pitch; NaN is read as P/D = 0.45. [m]
     blade_count : numeric        Number of blades. [-]
     rotational_speed : numeric   Shaft speed. [rad/s]
+    prop_class : array of str    "carbon" / "other" for :data:`CLASS_CALIBRATION`;
+                                 None: the uncalibrated UIUC fit.
 
     Returns
     -------
@@ -83,6 +102,11 @@ def generic_static_coefficients(diameter, pitch, blade_count, rotational_speed):
     re = np.clip(np.asarray(rotational_speed, dtype=float) * diameter**2 / GENERIC_RE_REFERENCE, *GENERIC_RE_CLIP)
     ct = (GENERIC_CT[0] + GENERIC_CT[1] * ratio) * blades ** GENERIC_BLADE_EXPONENT[0] * re ** GENERIC_RE_EXPONENT[0]
     cp = (GENERIC_CP[0] + GENERIC_CP[1] * ratio**2) * blades ** GENERIC_BLADE_EXPONENT[1] * re ** GENERIC_RE_EXPONENT[1]
+    if prop_class is not None:
+        cls = np.asarray(prop_class)
+        carbon = cls == "carbon"
+        ct = ct * np.where(carbon, CLASS_CALIBRATION["carbon"][0], CLASS_CALIBRATION["other"][0])
+        cp = cp * np.where(carbon, CLASS_CALIBRATION["carbon"][1], CLASS_CALIBRATION["other"][1])
     return ct, cp
 
 
@@ -137,7 +161,8 @@ def _bemt_tables(diameter, pitch, blades, speeds, density):
     except ImportError:
         return None
     pitch = np.where(np.isfinite(pitch), pitch, 0.45 * diameter)
-    rotor = bemt.generic_rotor(diameter[:, None], pitch[:, None], blades[:, None])
+    calibrated = getattr(bemt, "GENERIC_CALIBRATED", {})
+    rotor = bemt.generic_rotor(diameter[:, None], pitch[:, None], blades[:, None], **calibrated)
     perf = bemt.solve(rotor, speeds[None, :], 0.0, density=density)
     return np.asarray(perf.ct, dtype=float), np.asarray(perf.cp, dtype=float)
 
@@ -183,21 +208,23 @@ def _measured_tables(props: pd.DataFrame, performance: pd.DataFrame | None, spee
     return ct, cp
 
 
-def propeller_table(props: pd.DataFrame, performance: pd.DataFrame | None = None, *, model: str = "auto", density=1.225) -> PropellerTable:
+def propeller_table(props: pd.DataFrame, performance: pd.DataFrame | None = None, *, model: str = "generic", density=1.225, calibrate: bool = True) -> PropellerTable:
     """Build the CT/CP tables of every propeller of a catalog table.
 
     Parameters
     ----------
     props : DataFrame            Canonical ``propeller`` rows (diameter, pitch, blade_count).
     performance : DataFrame      Canonical ``prop_performance`` rows, or None.
-    model : str                  Generic model for props without measured data:
-                                 "auto" (BEMT when available, else generic), "bemt", "generic".
+    model : str                  Model for props without measured data: "generic" (the
+                                 class-calibrated regression, the default: it validates
+                                 best on bench data) or "bemt" (rotorbase.sizing.bemt).
     density : float              Air density for the BEMT solve. [kg/m^3]
+    calibrate : bool             Apply :data:`CLASS_CALIBRATION` to the generic model.
     """
     from rotorbase.errors import RecommendError
 
-    if model not in ("auto", "bemt", "generic"):
-        raise RecommendError(f"propeller model {model!r} is unknown; use auto, bemt or generic")
+    if model not in ("bemt", "generic"):
+        raise RecommendError(f"propeller model {model!r} is unknown; use generic or bemt")
     speeds = speed_grid()
     d = props["diameter"].to_numpy(dtype=float)
     p = props["pitch"].to_numpy(dtype=float) if "pitch" in props else np.full(len(props), np.nan)
@@ -209,15 +236,18 @@ def propeller_table(props: pd.DataFrame, performance: pd.DataFrame | None = None
     need = ~measured
     if need.any():
         tables = None
-        if model in ("auto", "bemt"):
+        if model == "bemt":
             tables = _bemt_tables(d[need], p[need], b[need], speeds, density)
-            if tables is None and model == "bemt":
+            if tables is None:
                 raise RecommendError("the BEMT rotor model (rotorbase.sizing.bemt) is not available; use --prop-model generic")
         if tables is not None:
             ct[need] = tables[0] * BEMT_CALIBRATION["ct"]
             cp[need] = tables[1] * BEMT_CALIBRATION["cp"]
             source[need] = "bemt"
         else:
-            gct, gcp = generic_static_coefficients(d[need, None], p[need, None], b[need, None], speeds[None, :])
+            material = props["material"] if "material" in props else pd.Series([""] * len(props))
+            naming = material.astype("string").fillna("") + " " + props["model"].astype("string").fillna("")
+            cls = propeller_class(naming)[need, None] if calibrate else None
+            gct, gcp = generic_static_coefficients(d[need, None], p[need, None], b[need, None], speeds[None, :], cls)
             ct[need], cp[need] = gct, gcp
     return PropellerTable(speeds, ct, cp, d, source)

@@ -19,7 +19,8 @@ Ranking keys (smaller is better): mass -> GTOW; hover-time -> minus hover time;
 cost -> total price, where a build with any unknown price is ranked after every
 priced build (by mass among themselves) and flagged, never silently cheapest.
 Ties are broken by the combination index, so the order is total and reproducible.
-Diversity: at most ``per_motor`` builds share a motor model in the list.
+Diversity (stated default): at most ``per_pair`` = 1 listed build per motor-propeller
+pair (its best ESC and battery) and at most ``per_motor`` = 2 per motor model.
 """
 
 from __future__ import annotations
@@ -73,23 +74,38 @@ def _vectors(metrics):
     return np.stack([metrics["gtow"], -metrics["hover_time"], np.where(np.isfinite(c), c, np.inf)], axis=1)
 
 
+def _pair(parts, idx):
+    return idx[0].astype(np.int64) * parts.prop["diameter"].size + idx[1]
+
+
 def _combo_id(parts, im, ip, ie, ib):
     n_p, n_e, n_b = parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size
     return ((im.astype(np.int64) * n_p + ip) * n_b + ib) * n_e + ie
 
 
-def _select(key, cid, motor, n, per_motor):
-    """Indices of the top-n by (key, cid) with at most per_motor builds per motor."""
+def _first_k(labels, k):
+    """Mask keeping the first k occurrences of each label (labels in ranked order)."""
+    by = np.argsort(labels, kind="stable")
+    sl = labels[by]
+    starts = np.r_[0, np.flatnonzero(sl[1:] != sl[:-1]) + 1] if sl.size else np.empty(0, np.intp)
+    run = np.arange(sl.size) - np.repeat(starts, np.diff(np.r_[starts, sl.size]))
+    rank = np.empty(sl.size, dtype=np.int64)
+    rank[by] = run
+    return rank < k
+
+
+def _select(key, cid, motor, n, per_motor, pair=None, per_pair=1):
+    """Indices of the top-n by (key, cid) under the diversity rule.
+
+    Greedy in rank order: a build is skipped when its motor-propeller pair already has
+    ``per_pair`` listed builds, or its motor ``per_motor`` (0 = no limit). Applying the
+    pair rule first and then the motor rule to the survivors is the same greedy rule.
+    """
     order = np.lexsort((cid, key))
+    if per_pair and pair is not None:
+        order = order[_first_k(pair[order], per_pair)]
     if per_motor:
-        mo = motor[order]
-        by_motor = np.argsort(mo, kind="stable")
-        ranks = np.empty(order.size, dtype=np.int64)
-        sm = mo[by_motor]
-        starts = np.r_[0, np.flatnonzero(sm[1:] != sm[:-1]) + 1]
-        run = np.arange(order.size) - np.repeat(starts, np.diff(np.r_[starts, order.size]))
-        ranks[by_motor] = run
-        order = order[ranks < per_motor]
+        order = order[_first_k(motor[order], per_motor)]
     return order[:n]
 
 
@@ -239,12 +255,12 @@ def _level3(parts, req, im, ip, ib, virt):
     return met, bad
 
 
-def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, exhaustive=False, progress=None, keep_cloud=True):
+def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, per_pair=1, exhaustive=False, progress=None, keep_cloud=True):
     """Exact top-N builds for ``objective`` (see module doc); ``exhaustive`` = brute force."""
     if objective not in OBJECTIVES:
         raise RecommendError(f"unknown objective {objective!r}; choose one of {', '.join(OBJECTIVES)}")
     if exhaustive:
-        return brute_force(parts, req, objective=objective, top=top, per_motor=per_motor, progress=progress, keep_cloud=keep_cloud)
+        return brute_force(parts, req, objective=objective, top=top, per_motor=per_motor, per_pair=per_pair, progress=progress, keep_cloud=keep_cloud)
     n_e, n_b = parts.esc["mass"].size, parts.battery["mass"].size
     total = parts.motor["kv"].size * parts.prop["diameter"].size * n_e * n_b
     rejected = {n: 0 for n in LIMIT_NAMES}
@@ -342,22 +358,22 @@ def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_mot
         else:
             key = _key(objective, acc.metrics)
             cid = _combo_id(parts, *acc.idx)
-            sel = _select(key, cid, acc.idx[0], top, per_motor)
+            sel = _select(key, cid, acc.idx[0], top, per_motor, _pair(parts, acc.idx), per_pair)
             if sel.size >= top:
                 threshold = key[sel[-1]]
                 acc.keep(key <= threshold)
     cl = {k: np.concatenate(v) if v else np.empty(0) for k, v in cloud.items()}
-    return _finish(parts, acc, objective, top, per_motor, total, rejected, not_evaluated, evaluated, found, cloud=cl)
+    return _finish(parts, acc, objective, top, per_motor, per_pair, total, rejected, not_evaluated, evaluated, found, cloud=cl)
 
 
-def _finish(parts, acc, objective, top, per_motor, total, rejected, not_evaluated, evaluated, found, cloud=None):
+def _finish(parts, acc, objective, top, per_motor, per_pair, total, rejected, not_evaluated, evaluated, found, cloud=None):
     if acc.size == 0:
         sel = np.empty(0, np.intp)
     elif objective == "pareto":
         key = acc.metrics["gtow"]
-        sel = _select(key, _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor)
+        sel = _select(key, _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor, _pair(parts, acc.idx), per_pair)
     else:
-        sel = _select(_key(objective, acc.metrics), _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor)
+        sel = _select(_key(objective, acc.metrics), _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor, _pair(parts, acc.idx), per_pair)
     metrics = {k: ({n: x[sel] for n, x in v.items()} if k == "margins" else v[sel]) for k, v in acc.metrics.items()}
     res = SearchResult(*(a[sel] for a in acc.idx), metrics=metrics, objective=objective, total=total, rejected=rejected, not_evaluated=not_evaluated, evaluated=evaluated)
     res.feasible_count = int(found)
@@ -367,7 +383,7 @@ def _finish(parts, acc, objective, top, per_motor, total, rejected, not_evaluate
     return res
 
 
-def brute_force(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, progress=None, keep_cloud=False):
+def brute_force(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, per_pair=1, progress=None, keep_cloud=False):
     """Every combination evaluated, no pruning: the reference the search is tested against."""
     n_m, n_p, n_e, n_b = parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size
     total = n_m * n_p * n_e * n_b
@@ -392,10 +408,10 @@ def brute_force(parts: Parts, req: Requirements, *, objective="mass", top=10, pe
             acc.keep(_nondominated(_vectors(acc.metrics)))
         elif acc.size:
             key = _key(objective, acc.metrics)
-            sel = _select(key, _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor)
+            sel = _select(key, _combo_id(parts, *acc.idx), acc.idx[0], top, per_motor, _pair(parts, acc.idx), per_pair)
             if sel.size >= top:
                 acc.keep(key <= key[sel[-1]])
         if progress is not None:
             progress(flat.size)
     cl = {k: np.concatenate(v) if v else np.empty(0) for k, v in cloud.items()} if keep_cloud else None
-    return _finish(parts, acc, objective, top, per_motor, total, rejected, 0, total, found, cloud=cl)
+    return _finish(parts, acc, objective, top, per_motor, per_pair, total, rejected, 0, total, found, cloud=cl)

@@ -15,6 +15,7 @@ import _rotorbase_fake_plugin as fakeplug  # noqa: E402
 
 from rotorbase.plugins import registry  # noqa: E402
 
+
 @pytest.fixture()
 def fake_plugins(monkeypatch):
     """The registry sees only the fake plugins (restored after the test)."""

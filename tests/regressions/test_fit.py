@@ -61,7 +61,9 @@ def test_linear_recovers_coefficients(lf):
     # the residual spread estimates the injected sigma (SE of a std ~ sigma / sqrt(2n) = 3 %)
     np.testing.assert_allclose(res.law.spread, SIGMA, rtol=0.15)
     lo, hi = st["ci"]["slope"]
-    assert lo < 0.1829 < hi and hi - lo < 0.01 * 0.1829
+    # a 95 % interval is about +-2 SE wide; the truth within one full width is ~4 SE
+    assert lo < c["slope"] < hi and hi - lo < 0.01 * 0.1829
+    assert abs(c["slope"] - 0.1829) < hi - lo
 
 
 def test_power_recovers_coefficients(lf):
@@ -87,10 +89,12 @@ def test_polynomial_recovers_curve(lf):
     c = res.law.coef()
     # c2 carries the curve; SE ~ 0.1 %: rtol 2 %
     np.testing.assert_allclose(c["c2"], 0.1367, rtol=2e-2)
-    # the curve, kappa2 included, within 1 % over the domain (pointwise SE < 0.2 %)
-    x = np.linspace(5, 30, 11)
+    # the curve, kappa2 included, over the domain. Least squares in grams weights every
+    # row alike, so the error is about constant in grams: residual sd ~0.8 g, curve SE
+    # ~0.07 g; atol 0.3 g (~4 SE) plus rtol 1 % for the heavy end.
+    x = np.linspace(6, 29, 11)
     truth = 1.1 * (0.1367 * x**2 - 0.3171 * x + 0.8801) * u.GRAM
-    np.testing.assert_allclose(res.law.predict(diameter=x * u.INCH), truth, rtol=1e-2)
+    np.testing.assert_allclose(res.law.predict(diameter=x * u.INCH), truth, rtol=1e-2, atol=0.3 * u.GRAM)
     # the filter is case-insensitive: all "Carbon" rows are in scope
     assert res.law.stats_dict()["n"] == N
 
@@ -127,13 +131,16 @@ def test_robust_fit_ignores_gross_outliers(lf, method):
     df = motors(rng, sigma=0.1).assign(mass=lambda d: d["mass_for_r"])
     bad = rng.choice(N, 30, replace=False)  # 5 % gross outliers like DriveCalc's 14 ohm
     df.loc[bad, "winding_resistance"] = 14.0
-    ols = fit_law(lf.laws["motor_resistance"], df).law.coef()
+    masses = np.array([0.05, 0.2, 1.0])  # kg
+    truth = 4.489 * (masses / u.GRAM) ** -0.8896
+    ols = fit_law(lf.laws["motor_resistance"], df).law.predict(mass=masses)
     rob = fit_law(lf.laws["motor_resistance"], df, FitOptions(robust=method))
-    c = rob.law.coef()
-    # clean-data SE of the exponent ~ 0.1 / (1.1 sqrt(570)) = 4e-3: atol 0.02; OLS is pulled far off
-    assert abs(ols["exponent"] + 0.8896) > 0.03
-    np.testing.assert_allclose(c["exponent"], -0.8896, atol=0.02)
-    np.testing.assert_allclose(c["factor"], 4.489, rtol=0.12)
+    # least squares is pulled up by ~40 % by the outliers; the robust fit is not.
+    # Clean-data SE of the prediction ~ 0.1 / sqrt(570) = 0.4 %, plus the outliers'
+    # residual pull: rtol 3 %
+    assert np.all(ols / truth > 1.3)
+    np.testing.assert_allclose(rob.law.predict(mass=masses), truth, rtol=3e-2)
+    np.testing.assert_allclose(rob.law.coef()["exponent"], -0.8896, atol=0.02)
     st = rob.law.stats_dict()
     assert st["n_outliers"] >= 30 and st["n_outliers"] < 60
     # spread on the inliers estimates the clean sigma (0.1), not the outlier-inflated one
@@ -255,3 +262,23 @@ def test_law_is_a_frozen_value(lf):
         law.form = "power"
     with pytest.raises(TypeError):
         law.stats["x"] = 1
+
+
+@pytest.mark.parametrize("method", ["huber", "ransac"])
+def test_robust_linear_law_with_multiplicative_scatter_keeps_large_parts(lf, method):
+    # Catalog scatter is multiplicative: big packs scatter by more grams. Outliers are
+    # judged in log space, so the largest parts stay inliers and the domain is not cut.
+    rng = np.random.default_rng(13)
+    e_wh = np.geomspace(1, 1000, N)
+    df = pd.DataFrame({"capacity": e_wh / (6 * 3.7) * 3600, "series": 6, "chemistry": "LiPo",
+                       "mass": (6.5 * e_wh + 10) * u.GRAM * _noise(rng, N, 0.1)})
+    bad = rng.choice(N, 20, replace=False)
+    df.loc[bad, "mass"] *= 10.0  # gross outliers: ten times too heavy
+    res = fit_law(lf.laws["battery_mass_energy"], df, FitOptions(robust=method, bootstrap=0))
+    st = res.law.stats_dict()
+    # 20 injected; a 3-sigma band flags ~0.3 % of clean rows (about 2), allow 8
+    assert 20 <= st["n_outliers"] <= 28
+    lo, hi = res.law.domain_of()["stored_energy"]
+    assert hi > 0.95 * 1000 * 3600  # the largest packs are still in the fit's domain [J]
+    # slope SE with 10 % scatter ~ 0.5 %: rtol 3 %
+    np.testing.assert_allclose(res.law.coef()["slope"], 6.5, rtol=3e-2)

@@ -1,0 +1,248 @@
+"""Refit the component laws on the real third-party catalogs and write a Markdown report.
+
+For each source (DriveCalc, MotoCalc, FAST-UAV, APC, the bundled catalog, and all of
+them pooled) the files are read with rotorbase's own vendor plugins, validated with
+the catalog's validator (rejected rows are counted, never used), and every law of the
+``extended`` set is fitted (least squares and Huber). The report holds, per law, the
+paper's coefficients beside each refit with n, R^2, spread and domain, the spread of
+the paper's printed curve on each source, and one PNG per law and source.
+
+    python benchmarks/regress_report.py --out docs/regressions [--data DIR]
+
+``--data`` defaults to ``$ROTORBASE_SHARED_DATA`` or ``../shared/data`` next to the
+repository. Nothing from the data folder is copied; only fitted numbers and plots are
+written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from rotorbase.catalog.schema import PART_KINDS
+from rotorbase.errors import LawError
+from rotorbase.regressions import builtin_laws, load_lawset
+from rotorbase.regressions.data import prepare
+from rotorbase.regressions.fit import FitOptions, fit_law
+from rotorbase.regressions.laws import unit_factor
+from rotorbase.regressions.plots import plot_fit
+
+REPO = Path(__file__).resolve().parents[1]
+
+#: source label -> [(plugin, path relative to the data folder)]
+SOURCES = {
+    "DriveCalc": [("drivecalc", "drivecalc/DCbase.dcd")],
+    "MotoCalc": [("motocalc", f"pyprop_usuaero/{f}") for f in ("MOTOR8.DBF", "ESC8.DBF", "CELL8.DBF")],
+    "FAST-UAV": [("fastuav", f"fastuav/{f}") for f in ("Motors_Data.csv", "ESC_data.csv", "Batteries_Data.csv")],
+    "APC": [("apc", "multirotor_sizing_toombs/PROP-DATA-FILE_202005.xlsx")],
+}
+
+
+def data_dir(arg: str | None) -> Path:
+    for c in (arg, os.environ.get("ROTORBASE_SHARED_DATA"), REPO.parent / "shared" / "data"):
+        if c and Path(c, "README.md").exists():
+            return Path(c)
+    sys.exit("no shared data folder: pass --data DIR or set ROTORBASE_SHARED_DATA")
+
+
+def read_source(root: Path, entries) -> tuple[dict[str, pd.DataFrame], list[str]]:
+    """Read one source with its plugins and validate it; return part tables and notes."""
+    from rotorbase.catalog.validate import validate
+    from rotorbase.plugins import registry
+
+    tables: dict[str, list[pd.DataFrame]] = {}
+    notes = []
+    for plugin, rel in entries:
+        path = root / rel
+        if not path.exists():
+            notes.append(f"{rel}: missing, skipped")
+            continue
+        res = registry.get(plugin).read(path)
+        for kind, df in res.tables.items():
+            if kind not in PART_KINDS or df.empty:
+                continue
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                acc, rej = validate(kind, df)
+            n_rej = rej["source_row"].nunique() if len(rej) else 0
+            notes.append(f"{rel}: {kind} {len(df)} rows read, {len(acc)} valid, {n_rej} rejected by validation")
+            tables.setdefault(kind, []).append(acc)
+    return {k: pd.concat(v, ignore_index=True) for k, v in tables.items()}, notes
+
+
+def bundled_tables() -> tuple[dict[str, pd.DataFrame], list[str]]:
+    from rotorbase.catalog import bundled
+
+    out = {k: bundled.table(k) for k in PART_KINDS if k in bundled.kinds()}
+    return out, [f"bundled {k}: {len(v)} valid rows" for k, v in out.items()]
+
+
+def _coef_text(coef: dict) -> str:
+    return ", ".join(f"{k} {v:.4g}" for k, v in coef.items())
+
+
+def _domain_text(law, group=None) -> str:
+    dom = law.domain_of(group)
+    parts = []
+    for j, f in enumerate(law.features):
+        if f in dom:
+            fac = unit_factor(law.feature_units[j])
+            parts.append(f"{dom[f][0] / fac:.4g}-{dom[f][1] / fac:.4g} {law.feature_units[j]}")
+    return "; ".join(parts)
+
+
+def printed_spread(law_printed, df: pd.DataFrame) -> tuple[int, float, float]:
+    """(n, robust RMS of log(y / paper), median of y / paper) of the paper's curve on a table.
+
+    The robust RMS is sqrt(median^2 + (1.4826 MAD)^2) of the log residuals.
+    """
+    prep = prepare(law_printed, df)
+    if len(prep.y) == 0:
+        return 0, float("nan"), float("nan")
+    feats = {f: prep.x[:, j] for j, f in enumerate(law_printed.features)}
+    group = prep.group
+    if law_printed.group is not None:
+        keep = np.isin(prep.group.astype(str), [str(g) for g in law_printed.groups])
+        feats = {k: v[keep] for k, v in feats.items()}
+        y, group = prep.y[keep], prep.group[keep]
+    else:
+        y = prep.y
+    if len(y) == 0:
+        return 0, float("nan"), float("nan")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        yhat = law_printed.predict(feats, group=group)
+    ok = yhat > 0
+    r = np.log(y[ok] / yhat[ok])
+    med = float(np.median(r))
+    sigma = 1.4826 * float(np.median(np.abs(r - med)))
+    # robust RMS: bias and scatter both count, gross outliers (14-ohm motors) do not
+    return int(ok.sum()), float(np.hypot(med, sigma)), float(np.exp(med))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", required=True, help="output directory (report.md + PNGs)")
+    ap.add_argument("--data", help="the shared third-party data folder")
+    ap.add_argument("--bootstrap", type=int, default=200)
+    ap.add_argument("--no-plots", action="store_true")
+    args = ap.parse_args(argv)
+    root = data_dir(args.data)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+
+    sources: dict[str, dict[str, pd.DataFrame]] = {}
+    notes: dict[str, list[str]] = {}
+    for label, entries in SOURCES.items():
+        sources[label], notes[label] = read_source(root, entries)
+    sources["bundled"], notes["bundled"] = bundled_tables()
+    pooled = {}
+    for kind in PART_KINDS:
+        parts = [t[kind].assign(_source=label) for label, t in sources.items() if kind in t and len(t[kind])]
+        if parts:
+            pooled[kind] = pd.concat(parts, ignore_index=True)
+    sources["all pooled"] = pooled
+    t_read = time.perf_counter() - t0
+
+    lf = builtin_laws()
+    paper = load_lawset("vu2019")
+    law_names = lf.sets["extended"]["laws"]
+    modes = {"least squares": FitOptions(bootstrap=args.bootstrap), "Huber": FitOptions(robust="huber", bootstrap=args.bootstrap)}
+    md = [
+        "# Component laws refitted on real catalogs",
+        "",
+        f"Generated by `python benchmarks/regress_report.py --out {args.out}` (rotorbase regressions). "
+        "Sources read with rotorbase's vendor plugins and validated by the catalog validator; "
+        "coefficients in the units each law is written in (the paper's g, W, ohm, A, mAh, inch). "
+        "R^2 fit = in the fitted space (log-log for power laws); spread = 1-sigma of log(y / y_hat). "
+        "Huber fits report their statistics on the rows within 3 robust sigmas.",
+        "",
+        "## Sources",
+        "",
+    ]
+    for label in SOURCES:
+        md.append(f"- **{label}**: " + "; ".join(notes[label]))
+    md.append("- **bundled**: " + "; ".join(notes["bundled"]))
+    md.append("")
+    t_fit = 0.0
+    n_fits = 0
+    spread_rows = []
+    for lname in law_names:
+        law = lf.laws[lname]
+        printed = paper.laws.get(lname)
+        md += [f"## {lname}: {law.description}", "", f"Form: {law.form}"
+               + (f" (degree {law.degree})" if law.form == "polynomial" else "")
+               + f"; {law.target} [{law.target_unit}] vs " + ", ".join(f"{f} [{u_}]" for f, u_ in zip(law.features, law.feature_units))
+               + (f"; per {law.group}" if law.group else "")
+               + (f"; filters: {'; '.join(f.describe() for f in law.filters)}" if law.filters else "")
+               + f". Source: {law.source}.", ""]
+        md += ["| source | fit | group | n | coefficients | 95 % CI | R^2 fit | R^2 | spread | outliers | domain |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+        if printed is not None:
+            st = printed.stats_dict()
+            for g in printed.groups:
+                r2 = st.get("r2_printed") if g is None else st.get("groups", {}).get(str(g), {}).get("r2_printed")
+                md.append(f"| paper (Vu et al. 2019) | printed | {'' if g is None else g} | | {_coef_text(printed.coef(g))} | | | {r2 if r2 is not None else ''} | | | {_domain_text(printed, g)} |")
+        for label, tables in sources.items():
+            df = tables.get(law.kind)
+            if df is None or df.empty:
+                md.append(f"| {label} | | | 0 | no {law.kind} table | | | | | | |")
+                continue
+            if printed is not None:
+                n_p, sp, med = printed_spread(printed, df)
+                if n_p:
+                    spread_rows.append({"law": lname, "source": label, "n": n_p, "spread": sp, "median ratio": med})
+            for mode, opts in modes.items():
+                t = time.perf_counter()
+                try:
+                    res = fit_law(law, df, opts)
+                except LawError as exc:
+                    if mode == "least squares":
+                        md.append(f"| {label} | | | | not fitted: {str(exc).split(': ', 1)[-1]} | | | | | | |")
+                    break
+                finally:
+                    t_fit += time.perf_counter() - t
+                    n_fits += 1
+                fl = res.law
+                for gf in res.groups:
+                    st = gf.stats
+                    ci = "; ".join(f"{k} {lo:.3g}..{hi:.3g}" for k, (lo, hi) in st.get("ci", {}).items())
+                    md.append(
+                        f"| {label} | {mode} | {'' if gf.group is None else gf.group} | {st['n']} | {_coef_text(gf.coefficients)} | {ci} | "
+                        f"{st['r2_fit']:.3f} | {st['r2']:.3f} | {st['spread']:.3f} | {st['n_outliers']} | {_domain_text(fl, gf.group)} |"
+                    )
+                if mode == "Huber" and not args.no_plots:
+                    png = out / f"{lname}__{label.replace(' ', '_').replace('-', '')}.png"
+                    plot_fit(res, png, reference=printed, title=f"{lname} on {label} (Huber)")
+                    md.append(f"| | | | | plot: [{png.name}]({png.name}) | | | | | | |")
+        md.append("")
+    if spread_rows:
+        sp = pd.DataFrame(spread_rows)
+        md += [
+            "## Spread of the printed laws",
+            "",
+            "Robust RMS, sqrt(median^2 + (1.4826 MAD)^2), of log(y / paper's prediction, technology factor "
+            "included) of each printed law on each source, and the median ratio catalog / paper. The "
+            "`spread` values of the `vu2019` set in `regressions/laws.toml` are the pooled values rounded "
+            "up to 0.05.",
+            "",
+            "| law | source | n | spread | median catalog / paper |",
+            "|---|---|---|---|---|",
+        ]
+        md += [f"| {r.law} | {r.source} | {r.n} | {r.spread:.3f} | {r._5:.3f} |" for r in sp.itertuples()]
+        md.append("")
+    md += [f"Timing: reading and validating {t_read:.1f} s; {n_fits} fits with {args.bootstrap} bootstrap resamples each {t_fit:.1f} s.", ""]
+    (out / "report.md").write_text("\n".join(md), encoding="utf-8")
+    print(f"wrote {out / 'report.md'} ({t_read:.1f} s reading, {t_fit:.1f} s fitting)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,340 @@
+"""Validate the recommender's motor + propeller model against measured bench tables.
+
+Sources (in ../shared/data, or $ROTORBASE_SHARED_DATA; read only, nothing copied):
+  toombs   multirotor_sizing_toombs/ComboList&Data.xlsx sheets KD, TM: KDE and T-Motor
+           manufacturer tables (voltage, throttle, power, thrust, rpm)
+  ctu      ctu_mrs_motor_tests/motor_tests.md: CTU-MRS tables (thrust, rpm, V, I)
+  mit      mit_multicopter_design: KDE2814XF-775 with 14x4.8 and 10x3.3 CF (thrust, rpm, I)
+  dbc      dronebuildcalc/motordata.csv: FPV motor tables (V, I, thrust, rpm)
+
+For every measured point the model predicts, from the measured rpm and supply voltage,
+the thrust (propeller model: measured data is never available for these props, so the
+generic model from diameter, pitch and blade count) and the supply current (Drela motor
+model: I_motor = Q Kv + I0, V_motor = omega / Kv + I_motor Rm, supply current =
+I_motor V_motor / V_supply). Motor Kv, Rm and I0 come from the source's own table where
+it gives them (Toombs motorlist.xlsx), else from the stated fallback laws of
+rotorbase.sizing.recommend.parts. Nothing is tuned per test. Run:
+
+    python benchmarks/validate_bench.py                   # Markdown tables per source
+    python benchmarks/validate_bench.py --prop-model bemt # the BEMT path instead
+    python benchmarks/validate_bench.py --fit-generic     # refit the generic prop model (UIUC)
+    python benchmarks/validate_bench.py --fit-fallbacks   # refit the motor/cell fallback laws
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from rotorbase import units as u
+from rotorbase.sizing import motor as mm
+from rotorbase.sizing.recommend import parts as P
+from rotorbase.sizing.recommend.propeller import propeller_table
+
+RHO = 1.225
+
+
+def shared_dir() -> Path | None:
+    env = os.environ.get("ROTORBASE_SHARED_DATA")
+    cands = [Path(env)] if env else []
+    cands.append(Path(__file__).resolve().parents[1].parent / "shared" / "data")
+    return next((c for c in cands if (c / "README.md").exists()), None)
+
+
+# ----------------------------------------------------------------------------- loaders
+def _fallback_motor(mass_g, kv_rpm):
+    rm = P.MOTOR_RM_LAW[0] * mass_g ** P.MOTOR_RM_LAW[1] * kv_rpm ** P.MOTOR_RM_LAW[2]
+    i0 = P.MOTOR_I0_LAW[0] * mass_g ** P.MOTOR_I0_LAW[1] * kv_rpm ** P.MOTOR_I0_LAW[2]
+    return rm, i0
+
+
+#: KDE CF propeller pitch [in] by diameter code (KDE Direct CF series datasheets; the
+#: bundled catalog uses the same values).
+KDE_PITCH = {"155": 5.3, "185": 6.3, "215": 7.3, "245": 8.0, "275": 8.9, "305": 9.7, "355": 11.7}
+#: Toombs motor names -> (Kv, mass g) where motorlist.xlsx lacks them (maker pages).
+TOOMBS_MASS = {
+    "KDE13218XF-105": 2015, "KDE10218XF-105": 1075, "KDE8218XF-120": 760, "KDE7215XF-135": 555, "KDE6815XF-205": 550,
+    "TM-U12II-KV120": 779, "TM-U12-KV90": 779, "TM-MN3110-KV470": 78, "TM-MN3110-KV700": 78, "TM-MN3110-KV780": 78,
+    "TM-MN3508-KV380": 79, "TM-MN3508-KV580": 79, "TM-MN3508-KV700": 79, "TM-MN4014-KV330": 147, "TM-MN4014-KV400": 147,
+    "TM-MN5208-KV340": 167,
+}
+
+
+def _fraction(x) -> float:
+    """A throttle written 0.5 or "50%" -> 0.5."""
+    t = str(x).strip()
+    return float(t.rstrip("%")) / 100.0 if t.endswith("%") else float(t)
+
+
+def load_toombs(root: Path) -> pd.DataFrame:
+    base = root / "multirotor_sizing_toombs"
+    sheets = pd.read_excel(base / "ComboList&Data.xlsx", sheet_name=["KD", "TM"])
+    ml = pd.read_excel(base / "motorlist.xlsx")
+    ml_key = {re.sub(r"[^0-9a-z]", "", str(n).lower()): (kv, r, i0) for n, kv, r, i0 in zip(ml["Name"], ml["KV"], ml["Rm"], ml["Idle Current"])}
+    rows = []
+    for sheet, df in sheets.items():
+        df = df.copy()
+        df[["Motor", "Voltage", "Propeller"]] = df[["Motor", "Voltage", "Propeller"]].ffill()
+        df = df.dropna(subset=["Thrust", "RPM", "Power"])
+        df = df[(df["Thrust"] > 0) & (df["RPM"] > 0) & (df["Power"] > 0)]  # 0 % throttle placeholder rows
+        for (motor, volt, prop), g in df.groupby(["Motor", "Voltage", "Propeller"], sort=False):
+            if "Hex" in prop:
+                continue  # coaxial/hex installation variant, not a free propeller
+            kv = float(re.search(r"(?:KV|-)(\d+)$", motor).group(1))
+            mass = TOOMBS_MASS.get(motor, np.nan)
+            key = re.sub(r"[^0-9a-z]", "", motor.lower().replace("tm-", "").replace("kde", ""))
+            rm, i0 = _fallback_motor(mass, kv)
+            src = "fallback law"
+            for k, (kv2, r2, i02) in ml_key.items():
+                if k and k in key and abs(kv2 - kv) < 1:
+                    rm, i0, src = float(r2), float(i02), "motorlist.xlsx"
+            m = re.match(r"KDE-CF(\d{3})-(DP|TP)", prop)
+            if m:
+                d, pitch, blades = int(m.group(1)) / 10, KDE_PITCH[m.group(1)], 2 if m.group(2) == "DP" else 3
+            else:
+                m = re.match(r"TM-[GP](\d+(?:\.\d+)?)[xX](\d+(?:\.\d+)?)(-T)?", prop)
+                d, pitch, blades = float(m.group(1)), float(m.group(2)), 3 if m.group(3) else 2
+            for _, r in g.iterrows():
+                rows.append(
+                    dict(source="toombs " + sheet, motor=motor, prop=prop, D=d, P=pitch, B=blades, kv=kv, rm=rm, i0=i0, motor_params=src,
+                         voltage=float(volt), throttle=_fraction(r["Throttle"]), rpm=float(r["RPM"]), thrust_g=float(r["Thrust"]),
+                         current=float(r["Power"]) / float(volt))
+                )
+    out = pd.DataFrame(rows)
+    # The source's one obvious typo (data README): U12II-KV120 at 55 % reads 740 g for ~7400 g.
+    return out[~((out.motor == "TM-U12II-KV120") & (out.thrust_g == 740.0))]
+
+
+def load_ctu(root: Path) -> pd.DataFrame:
+    text = (root / "ctu_mrs_motor_tests" / "motor_tests.md").read_text(encoding="utf-8")
+    motors = {  # name -> (kv, mass g): CTU names Kv; masses from the makers' pages
+        "Readytosky 2312 920KV": (920, 56), "Tarot 4114 320KV": (320, 152), "T-Motor 3110 780KV": (780, 78),
+    }
+    props = {  # heading -> (D, P, blades) in inches, from the product names
+        "DJI plastic 9450": (9.4, 5.0, 2), "Aliexpress plastic 9450": (9.4, 5.0, 2), "Carbon fiber 9450": (9.4, 5.0, 2),
+        "Plastic 8045": (8.0, 4.5, 2), "Tarot 1555": (15.0, 5.5, 2), "Tarot 1575": (15.0, 7.5, 2), "1147 carbon": (11.0, 4.7, 2),
+        "Tarot 1155": (11.0, 5.5, 2), "Quantum 1150": (11.0, 5.0, 2), "Multistar 1045": (10.0, 4.5, 2),
+    }
+    rows, motor, prop = [], None, None
+    for line in text.splitlines():
+        if line.startswith("## Motor: "):
+            motor = line[len("## Motor: ") :].strip()
+        elif line.startswith("### Propeller: "):
+            name = line[len("### Propeller: ") :]
+            prop = next((k for k in props if k in name), None)
+        elif line.startswith("|") and motor in motors and prop:
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            try:
+                thrust, rpm, volt, cur = (float(c) for c in cells[:4])
+            except ValueError:
+                continue
+            kv, mass = motors[motor]
+            rm, i0 = _fallback_motor(mass, kv)
+            d, p, b = props[prop]
+            rows.append(dict(source="ctu", motor=motor, prop=prop, D=d, P=p, B=b, kv=kv, rm=rm, i0=i0, motor_params="fallback law",
+                             voltage=volt, throttle=np.nan, rpm=rpm, thrust_g=thrust, current=cur))
+    return pd.DataFrame(rows)
+
+
+def load_mit(root: Path) -> pd.DataFrame:
+    rows = []
+    # KDE2814XF-775: KDE datasheet Rm 0.073 ohm? not in the source; the fallback law is used.
+    rm, i0 = _fallback_motor(114.0, 775.0)
+    for fname, d, p in (("motor_14inch_prop.txt", 14.0, 4.8), ("motor_10inch_prop.txt", 10.0, 3.3)):
+        a = np.loadtxt(root / "mit_multicopter_design" / fname)
+        for pwm, torque, force, rpm, cur in a:
+            if rpm < 1000 or force <= 0.2:
+                continue  # below the ESC's start-up: no steady rotation
+            rows.append(dict(source="mit", motor="KDE2814XF-775", prop=f"{d:g}x{p:g} CF", D=d, P=p, B=2, kv=775.0, rm=rm, i0=i0,
+                             motor_params="fallback law", voltage=11.1, throttle=np.nan, rpm=rpm, thrust_g=force / u.GRAM_FORCE,
+                             current=cur))
+    return pd.DataFrame(rows)
+
+
+def load_dbc(root: Path) -> pd.DataFrame:
+    d = pd.read_csv(root / "dronebuildcalc" / "motordata.csv")
+    d = d.dropna(subset=["RPM", "Thrust g", "V", "A", "Data P size", "Data P pitch"])
+    d = d[(d["RPM"] > 0) & (d["A"] > 0)]
+    blades = np.where(d["Prop"].astype(str).str.contains(r"-3|X3|3R", regex=True), 3, 2)
+    rm, i0 = _fallback_motor(d["Weight g"].to_numpy(float), d["KV"].to_numpy(float))
+    thr = d["T"].astype(str).str.rstrip("%").astype(float) / 100
+    return pd.DataFrame(dict(source="dronebuildcalc", motor=d["Motor"].astype(str) + " " + d["KV"].astype(str), prop=d["Prop"].astype(str),
+                             D=d["Data P size"].astype(float), P=d["Data P pitch"].astype(float), B=blades, kv=d["KV"].astype(float),
+                             rm=rm, i0=i0, motor_params="fallback law", voltage=d["V"].astype(float), throttle=thr,
+                             rpm=d["RPM"].astype(float), thrust_g=d["Thrust g"].astype(float), current=d["A"].astype(float)))
+
+
+LOADERS = {"toombs": load_toombs, "ctu": load_ctu, "mit": load_mit, "dronebuildcalc": load_dbc}
+
+
+def load_all(root: Path) -> pd.DataFrame:
+    return pd.concat([f(root) for f in LOADERS.values()], ignore_index=True)
+
+
+# ----------------------------------------------------------------------------- model
+CARBON = r"CF|[Cc]arbon|KDE-CF|TM-G|TM-P|Tarot|1147|Quantum"
+
+
+def predict(points: pd.DataFrame, prop_model: str = "generic", calibration: dict | None = None) -> pd.DataFrame:
+    """Thrust [g] and supply current [A] at each point's measured rpm and voltage.
+
+    ``calibration`` (class -> (CT factor, CP factor)) replaces the shipped
+    CLASS_CALIBRATION of the generic model (used by --calibrate and the cross-validation).
+    """
+    carbon = points["prop"].str.contains(CARBON, regex=True).to_numpy(dtype=bool)
+    props = pd.DataFrame({"vendor": "bench", "model": np.arange(len(points)).astype(str),
+                          "diameter": points["D"].to_numpy(float) * u.INCH, "pitch": points["P"].to_numpy(float) * u.INCH,
+                          "blade_count": points["B"].to_numpy(int), "material": np.where(carbon, "carbon", "plastic")})
+    custom = prop_model == "generic" and calibration is not None
+    table = propeller_table(props, None, model=prop_model, density=RHO, calibrate=not custom)
+    w = points["rpm"].to_numpy(float) * u.RPM
+    idx = np.arange(len(points))
+    ct, cp = table.coefficients(idx, w)
+    if custom:
+        f = np.array([calibration["carbon" if c else "other"] for c in carbon])
+        ct, cp = ct * f[:, 0], cp * f[:, 1]
+    dia = props["diameter"].to_numpy()
+    thrust = mm.propeller_thrust(ct, w, dia, RHO)
+    torque = mm.propeller_torque(cp, w, dia, RHO)
+    kv = points["kv"].to_numpy(float) * u.KV_RPM_PER_V
+    i_m = mm.motor_current(torque, kv, points["i0"].to_numpy(float))
+    v_m = mm.motor_voltage(i_m, w, kv, points["rm"].to_numpy(float))
+    supply = i_m * np.minimum(v_m / points["voltage"].to_numpy(float), 1.0)
+    out = points.copy()
+    out["carbon"] = carbon
+    out["thrust_pred_g"] = thrust / u.GRAM_FORCE
+    out["current_pred"] = supply
+    return out
+
+
+def fit_calibration(points: pd.DataFrame) -> dict:
+    """Carbon-class factors: CT from the median thrust ratio, CP so that the median current ratio is 1.
+
+    The "other" class stays at (1, 1): the UIUC fit itself describes plastic propellers.
+    """
+    from scipy.optimize import brentq
+
+    base = predict(points, "generic", {"carbon": (1.0, 1.0), "other": (1.0, 1.0)})
+    out = {"other": (1.0, 1.0)}
+    for cls, mask in (("carbon", base["carbon"]),):
+        sub = points[mask.to_numpy()]
+        if sub.empty:
+            out[cls] = (1.0, 1.0)
+            continue
+        f_ct = float(1.0 / np.median(base.loc[mask, "thrust_pred_g"] / base.loc[mask, "thrust_g"]))
+
+        def gap(f_cp):
+            pr = predict(sub, "generic", {"carbon": (f_ct, f_cp), "other": (f_ct, f_cp)})
+            return float(np.median(pr["current_pred"] / pr["current"])) - 1.0
+
+        out[cls] = (f_ct, float(brentq(gap, 0.1, 10.0, xtol=1e-4)))
+    return out
+
+
+def cross_validation(points: pd.DataFrame) -> pd.DataFrame:
+    """Leave one source out: calibrate on the others, report the errors on it."""
+    parts = []
+    for src in points["source"].unique():
+        cal = fit_calibration(points[points["source"] != src])
+        parts.append(predict(points[points["source"] == src], "generic", cal))
+    return summary(pd.concat(parts))
+
+
+def summary(pred: pd.DataFrame) -> pd.DataFrame:
+    e_t = (pred["thrust_pred_g"] / pred["thrust_g"] - 1).abs()
+    e_i = (pred["current_pred"] / pred["current"] - 1).abs()
+    g = pred.assign(et=e_t, ei=e_i).groupby("source")
+    s = pd.DataFrame({"points": g.size(), "combos": g.apply(lambda x: x.groupby(["motor", "prop", "voltage"]).ngroups),
+                      "thrust MdAE [%]": 100 * g["et"].median(), "current MdAE [%]": 100 * g["ei"].median(),
+                      "thrust bias [%]": 100 * g.apply(lambda x: (x.thrust_pred_g / x.thrust_g - 1).median()),
+                      "current bias [%]": 100 * g.apply(lambda x: (x.current_pred / x.current - 1).median())})
+    s.loc["all"] = [len(pred), s["combos"].sum(), 100 * e_t.median(), 100 * e_i.median(),
+                    100 * (pred.thrust_pred_g / pred.thrust_g - 1).median(), 100 * (pred.current_pred / pred.current - 1).median()]
+    return s
+
+
+def markdown(df: pd.DataFrame) -> str:
+    cols = [df.index.name or "source"] + list(df.columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for idx, row in df.iterrows():
+        cells = [str(idx)] + [f"{v:.0f}" if isinstance(v, (int, np.integer)) or float(v).is_integer() else f"{v:.1f}" for v in row]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- fits
+def fit_generic(root: Path) -> None:
+    d = pd.concat([pd.read_csv(root / "uiuc_volumes_csv" / f) for f in ("volume1_exp.csv", "volume2_exp.csv")])
+    s = d[d.J == 0].copy()
+    s["pd"] = s.P / s.D
+    g = s[s.B == 2].groupby("PropName").agg(pd=("pd", "first"), ct=("CT", "median"), cp=("CP", "median"))
+    a = np.c_[np.ones(len(g)), g["pd"]]
+    c_ct = np.linalg.lstsq(a, g["ct"], rcond=None)[0]
+    a2 = np.c_[np.ones(len(g)), g["pd"] ** 2]
+    c_cp = np.linalg.lstsq(a2, g["cp"], rcond=None)[0]
+    print(f"2-blade props: {len(g)}; CT0 = {c_ct[0]:.5f} + {c_ct[1]:.5f} P/D; CP0 = {c_cp[0]:.5f} + {c_cp[1]:.5f} (P/D)^2")
+    slopes = []
+    for _, gg in s.groupby("PropName"):
+        x = np.log(gg.N * (gg.D * u.INCH) ** 2)
+        if np.ptp(x) > 0.3:
+            slopes.append((np.polyfit(x, np.log(gg.CT), 1)[0], np.polyfit(x, np.log(gg.CP), 1)[0]))
+    print("median d ln CT / d ln(n D^2) = %.3f, d ln CP / d ln(n D^2) = %.3f" % tuple(np.median(np.array(slopes), axis=0)))
+
+
+def fit_fallbacks(root: Path) -> None:
+    d = pd.read_csv(root / "pyprop_usuaero" / "derived_csv" / "MOTOR8_DBF.csv")
+    d = d[d.BRUSHLESS.astype(str).str.upper().str.startswith("T") & (d.MOTORSTANT > 0) & (d.ARMATTANCE > 0) & (d.WEIGHT > 0) & (d.IDLECRRENT > 0)]
+    x = np.c_[np.ones(len(d)), np.log(d.WEIGHT * u.OUNCE / u.GRAM), np.log(d.MOTORSTANT)]
+    for col in ("ARMATTANCE", "IDLECRRENT"):
+        y = np.log(d[col])
+        c = np.linalg.lstsq(x, y, rcond=None)[0]
+        print(f"{col}: a = {np.exp(c[0]):.6g}, b = {c[1]:.6g}, c = {c[2]:.6g}, n = {len(d)}, spread = {np.std(y - x @ c):.2f}")
+    b = pd.read_csv(root / "drivecalc" / "derived_csv" / "DCbase_Batteries.csv")
+    b = b[(b.Volt > 3) & (b.Ri > 0) & (b.Capacity > 0)]
+    y = np.log(b.Ri * u.MOHM)
+    x = np.c_[np.ones(len(b)), np.log(b.Capacity / 1000)]
+    c = np.linalg.lstsq(x, y, rcond=None)[0]
+    print(f"cell resistance: a = {np.exp(c[0]):.6g} ohm, b = {c[1]:.6g}, n = {len(b)}, spread = {np.std(y - x @ c):.2f}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--prop-model", default="generic", choices=("generic", "bemt"))
+    ap.add_argument("--fit-generic", action="store_true")
+    ap.add_argument("--fit-fallbacks", action="store_true")
+    ap.add_argument("--calibrate", action="store_true", help="fit the class calibration and cross-validate it")
+    args = ap.parse_args(argv)
+    root = shared_dir()
+    if root is None:
+        print("shared data not found (../shared/data or $ROTORBASE_SHARED_DATA)", file=sys.stderr)
+        return 1
+    if args.fit_generic:
+        fit_generic(root)
+        return 0
+    if args.fit_fallbacks:
+        fit_fallbacks(root)
+        return 0
+    points = load_all(root)
+    if args.calibrate:
+        cal = fit_calibration(points)
+        print("CLASS_CALIBRATION = {" + ", ".join(f'"{k}": ({a:.3g}, {b:.3g})' for k, (a, b) in cal.items()) + "}\n")
+        print("Leave-one-source-out (calibrated on the other sources):\n")
+        print(markdown(cross_validation(points)))
+        print()
+        print("Uncalibrated generic model (UIUC fit only):\n")
+        print(markdown(summary(predict(points, "generic", {"carbon": (1.0, 1.0), "other": (1.0, 1.0)}))))
+        return 0
+    pred = predict(points, args.prop_model)
+    print(f"Motor + propeller model vs bench tables (propeller model: {args.prop_model}; thrust and supply current at the measured rpm and voltage)\n")
+    print(markdown(summary(pred)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

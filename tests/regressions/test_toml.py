@@ -1,0 +1,101 @@
+"""User laws in TOML: the same schema as the built-in file, and clear errors when wrong."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rotorbase import units as u
+from rotorbase.errors import LawError
+from rotorbase.regressions import builtin_laws, load_lawset, merged_laws, parse_laws_toml
+from rotorbase.regressions.fit import FitOptions, fit_law
+
+USER = """
+format_version = 1
+
+[laws.esc_mass_power]
+role = "esc_mass"
+description = "ESC mass vs continuous current, power law"
+kind = "esc"
+target = "mass"
+target_unit = "g"
+features = ["continuous_current"]
+feature_units = ["A"]
+form = "power"
+coefficients = { factor = 2.0, exponent = 0.8 }
+domain = { continuous_current = [5, 150] }
+spread = 0.3
+source = "my bench"
+
+[laws.prop_mass_wood]
+kind = "propeller"
+target = "mass"
+target_unit = "oz"
+features = ["diameter"]
+feature_units = ["mm"]
+form = "polynomial"
+degree = 3
+filters = { material = "wood", diameter = { min = 200, max = 800, unit = "mm" } }
+
+[sets.mine]
+laws = ["esc_mass_power", "motor_mass"]
+"""
+
+
+def test_user_law_file_loads_and_predicts(tmp_path):
+    p = tmp_path / "my_laws.toml"
+    p.write_text(USER)
+    ls = load_lawset(p)
+    assert ls.name == "mine" and ls.roles == {"esc_mass": "esc_mass_power", "motor_mass": "motor_mass"}
+    # power law written in g vs A, evaluated SI in/out
+    np.testing.assert_allclose(ls.esc_mass(50.0), 2.0 * 50**0.8 * u.GRAM, rtol=1e-12)
+    assert ls.spread("esc_mass") == 0.3
+    np.testing.assert_allclose(ls.motor_mass(781.5), 0.2342, rtol=1e-3)  # built-in law reused by name
+
+
+def test_user_definition_is_fittable_with_its_units_and_filters(tmp_path):
+    p = tmp_path / "my_laws.toml"
+    p.write_text(USER)
+    law = merged_laws(p).laws["prop_mass_wood"]
+    assert not law.is_fitted and law.degree == 3
+    rng = np.random.default_rng(0)
+    d_mm = rng.uniform(100, 900, 300)
+    mass_oz = 1e-7 * d_mm**3 + 0.01 * d_mm
+    df = pd.DataFrame({"diameter": d_mm * u.MM, "mass": mass_oz * u.OUNCE, "material": rng.choice(["Wood", "carbon"], 300)})
+    res = fit_law(law, df, FitOptions(bootstrap=0))
+    # exact data: the cubic is recovered to rounding (polynomial normal equations, ~1e-9)
+    np.testing.assert_allclose(res.law.coef()["c3"], 1e-7, rtol=1e-6)
+    lo, hi = res.law.domain_of()["diameter"]
+    assert 0.2 <= lo and hi <= 0.8  # the range filter in mm, stored SI
+    st = res.law.stats_dict()
+    assert st["n_filtered"] == 300 - st["n"]
+
+
+@pytest.mark.parametrize(
+    "body, message",
+    [
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv"]\nform = "powr"', r"form = 'powr' is unknown \(did you mean 'power'\?\)"),
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv"]', r"missing key 'form'"),
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv"]\nform = "power"\ntarget_units = "g"', r"unknown key 'target_units' \(did you mean 'target_unit'\?\)"),
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv"]\nfeature_units = ["blorps/V"]\nform = "power"', r"feature_units = 'blorps/V' is not a unit"),
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv"]\nfeature_units = ["rpm/V"]\nform = "power"\ncoefficients = { slope = 1.0, intercept = 2.0 }', r"needs exactly \['factor', 'exponent'\]"),
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv", "mass"]\nfeature_units = ["rpm/V"]\nform = "power"', r"feature_units has 1 entries for 2 feature"),
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv"]\nfeature_units = ["rpm/V"]\nform = "power"\nfilters = { kv = true }', r"filters.kv = True is not understood"),
+        ('[laws.x]\nkind = "battery"\ntarget = "mass"\nfeatures = ["capacity"]\nfeature_units = ["mAh"]\nform = "linear"\n[laws.x.groups.3]\nslope = 1.0\nintercept = 0.0', r"\[groups\] tables need a group key"),
+        ("[laws.x\nkind = 1", r"is not valid TOML"),
+        ('[law.x]\nkind = "motor"', r"unknown top-level key 'law' \(did you mean 'laws'\?\)"),
+    ],
+)
+def test_bad_toml_names_key_and_fix(body, message):
+    with pytest.raises(LawError, match=message):
+        parse_laws_toml(body, where="my.toml")
+
+
+def test_builtin_file_is_valid_and_complete():
+    lf = builtin_laws()
+    assert lf.sets["vu2019"]["laws"][0] == "motor_mass"
+    for name in lf.sets["extended"]["laws"]:
+        assert lf.laws[name].source, f"law {name} names no source"
+    ls = load_lawset("vu2019")
+    assert set(ls.roles) == {"motor_mass", "motor_resistance", "esc_resistance", "esc_mass", "battery_resistance", "battery_mass", "propeller_mass"}
