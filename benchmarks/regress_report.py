@@ -65,6 +65,8 @@ def read_source(root: Path, entries) -> tuple[dict[str, pd.DataFrame], list[str]
             notes.append(f"{rel}: missing, skipped")
             continue
         res = registry.get(plugin).read(path)
+        # how packs were built from single cells changes what the battery fits mean
+        notes += [f"{rel}: {n}" for n in res.notes if "packs built from single cells" in n]
         for kind, df in res.tables.items():
             if kind not in PART_KINDS or df.empty:
                 continue
@@ -175,6 +177,10 @@ def main(argv=None) -> int:
     t_fit = 0.0
     n_fits = 0
     spread_rows = []
+    summary = [
+        "| law | source | group | n | coefficients (Huber refit; law units) | R^2 | spread | domain | plot |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for lname in law_names:
         law = lf.laws[lname]
         printed = paper.laws.get(lname)
@@ -189,6 +195,7 @@ def main(argv=None) -> int:
             st = printed.stats_dict()
             for g in printed.groups:
                 r2 = st.get("r2_printed") if g is None else st.get("groups", {}).get(str(g), {}).get("r2_printed")
+                summary.append(f"| {lname} | **paper** | {'' if g is None else g} | | {_coef_text(printed.coef(g))} | {r2} | {printed.spread} | {_domain_text(printed, g)} | |")
                 md.append(f"| paper (Vu et al. 2019) | printed | {'' if g is None else g} | | {_coef_text(printed.coef(g))} | | | {r2 if r2 is not None else ''} | | | {_domain_text(printed, g)} |")
         for label, tables in sources.items():
             df = tables.get(law.kind)
@@ -211,6 +218,14 @@ def main(argv=None) -> int:
                     t_fit += time.perf_counter() - t
                     n_fits += 1
                 fl = res.law
+                png = out / f"{lname}__{label.replace(' ', '_').replace('-', '')}.png"
+                if mode == "Huber":
+                    for gf in res.groups:
+                        summary.append(
+                            f"| {lname} | {label} | {'' if gf.group is None else gf.group} | {gf.stats['n']} | "
+                            f"{_coef_text(gf.coefficients)} | {gf.stats['r2']:.3f} | {gf.stats['spread']:.2f} | "
+                            f"{_domain_text(fl, gf.group)} | {'' if args.no_plots else f'[png]({png.name})'} |"
+                        )
                 for gf in res.groups:
                     st = gf.stats
                     ci = "; ".join(f"{k} {lo:.3g}..{hi:.3g}" for k, (lo, hi) in st.get("ci", {}).items())
@@ -219,7 +234,6 @@ def main(argv=None) -> int:
                         f"{st['r2_fit']:.3f} | {st['r2']:.3f} | {st['spread']:.3f} | {st['n_outliers']} | {_domain_text(fl, gf.group)} |"
                     )
                 if mode == "Huber" and not args.no_plots:
-                    png = out / f"{lname}__{label.replace(' ', '_').replace('-', '')}.png"
                     plot_fit(res, png, reference=printed, title=f"{lname} on {label} (Huber)")
                     md.append(f"| | | | | plot: [{png.name}]({png.name}) | | | | | | |")
         md.append("")
@@ -239,6 +253,19 @@ def main(argv=None) -> int:
         md += [f"| {r.law} | {r.source} | {r.n} | {r.spread:.3f} | {r._5:.3f} |" for r in sp.itertuples()]
         md.append("")
     md += [f"Timing: reading and validating {t_read:.1f} s; {n_fits} fits with {args.bootstrap} bootstrap resamples each {t_fit:.1f} s.", ""]
+    head = md[: md.index("## Sources")]
+    sum_md = head + [
+        "## Summary: each law refitted (Huber) beside the paper",
+        "",
+        "Paper rows: the printed coefficients and R^2; their spread is that of the printed curve against "
+        "the pooled catalogs (robust RMS of log residuals). Full tables (least squares and Huber, "
+        "confidence intervals, rows left out) follow in the sections below.",
+        "",
+        *summary,
+        "",
+    ]
+    (out / "summary.md").write_text("\n".join(sum_md), encoding="utf-8")
+    md = sum_md + md[md.index("## Sources"):]
     (out / "report.md").write_text("\n".join(md), encoding="utf-8")
     print(f"wrote {out / 'report.md'} ({t_read:.1f} s reading, {t_fit:.1f} s fitting)")
     return 0

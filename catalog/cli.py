@@ -15,7 +15,7 @@ from pathlib import Path
 import click
 import pandas as pd
 
-from rotorbase.errors import RotorbaseError
+from rotorbase.errors import RotorbaseError, UnitError
 
 from . import schema as S
 
@@ -138,7 +138,9 @@ def catalog():
 @_catalog_option
 @click.option("--json", "as_json", is_flag=True, help="Print the ingest report as JSON.")
 @click.option("--progress/--no-progress", default=True, help="Progress bar on stderr for ingests over a second.")
-def ingest_command(paths, vendor, plugin_name, catalog_dir, as_json, progress):
+@click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
+              help="Run each plugin in a child process and stop it after SECONDS (isolates hanging plugins).")
+def ingest_command(paths, vendor, plugin_name, catalog_dir, as_json, progress, timeout):
     """Read vendor files (or directories of them) into the catalog.
 
     Every row is validated; rows that fail are kept aside with their reasons (see
@@ -149,7 +151,7 @@ def ingest_command(paths, vendor, plugin_name, catalog_dir, as_json, progress):
     from rotorbase.output import to_json
 
     cat = _open(catalog_dir, True)
-    report = cat.ingest(list(paths), plugin=plugin_name, vendor=vendor, progress=progress)
+    report = cat.ingest(list(paths), plugin=plugin_name, vendor=vendor, progress=progress, timeout=timeout)
     if as_json:
         _echo(to_json(report.to_dict()))
     else:
@@ -206,7 +208,10 @@ def _range(text: str, kind: str, column: str, opt: str):
     shown = f.display_unit or f.unit
     if shown and all(not s or _NUMBER.match(s) for s in (lo, hi)):
         lo, hi = (f"{s} {shown}" if s else s for s in (lo, hi))
-    return units.parse_range(f"{lo}:{hi}", f.unit, what=f"--{opt}")
+    try:
+        return units.parse_range(f"{lo}:{hi}", f.unit, what=f"--{opt}")
+    except UnitError as exc:  # a bad option value is a usage error (exit 2)
+        raise click.BadParameter(str(exc), param_hint=f"--{opt}") from None
 
 
 def _bound(text: str, kind: str, column: str, opt: str) -> float:
@@ -217,7 +222,10 @@ def _bound(text: str, kind: str, column: str, opt: str) -> float:
     t = text.strip()
     if shown and _NUMBER.match(t):
         t = f"{t} {shown}"
-    return units.parse_quantity(t, f.unit, what=f"--{opt}")
+    try:
+        return units.parse_quantity(t, f.unit, what=f"--{opt}")
+    except UnitError as exc:
+        raise click.BadParameter(str(exc), param_hint=f"--{opt}") from None
 
 
 def _range_option(name: str, what: str):

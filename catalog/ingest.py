@@ -15,7 +15,6 @@ import hashlib
 import os
 import sys
 import warnings
-from collections import Counter
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -157,7 +156,7 @@ def _error_text(exc: BaseException) -> str:
 
 
 def ingest(catalog: Catalog, paths, *, plugin: str | None = None, vendor: str | None = None,
-           progress: bool = False, chunk_rows: int = CHUNK_ROWS) -> IngestReport:
+           progress: bool = False, chunk_rows: int = CHUNK_ROWS, timeout: float | None = None) -> IngestReport:
     """Ingest vendor files (or directories of them) into ``catalog`` in one snapshot.
 
     Parameters
@@ -175,6 +174,10 @@ def ingest(catalog: Catalog, paths, *, plugin: str | None = None, vendor: str | 
         Show a progress bar on stderr (it appears only after one second).
     chunk_rows : int
         Rows validated and written at a time (bounds memory on big files).
+    timeout : float, optional
+        Run each plugin ``read`` in a child process and give up on it after this many
+        seconds [s] (a hanging or crashing plugin is then reported for its file and
+        the others go on). Default: read in this process.
 
     Returns
     -------
@@ -193,7 +196,7 @@ def ingest(catalog: Catalog, paths, *, plugin: str | None = None, vendor: str | 
         with catalog.transaction() as tx:
             for path, explicit in files:
                 bar.set_postfix_str(path.name[:30], refresh=False)
-                fr = _ingest_one(tx, path, explicit, chosen, vendor, now, chunk_rows)
+                fr = _ingest_one(tx, path, explicit, chosen, vendor, now, chunk_rows, timeout)
                 report.files.append(fr)
                 bar.update(1)
         report.snapshot = tx.snapshot
@@ -221,7 +224,7 @@ def _pick_plugin(path: Path, explicit: bool, chosen):
         return None, str(exc)
 
 
-def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows) -> FileReport:
+def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows, timeout) -> FileReport:
     fr = FileReport(str(path), path.name, "failed")
     plug, why = _pick_plugin(path, explicit, chosen)
     if plug is None:
@@ -235,9 +238,10 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows)
         fr.error = f"cannot read {path}: {exc.strerror or exc}"
         return fr
     try:
-        result = plug.read(path, vendor=vendor)
+        result = plug.read(path, vendor=vendor) if timeout is None else _read_isolated(plug, path, vendor, timeout)
     except Exception as exc:  # a plugin failure is reported for its file, never a traceback
         fr.error = f"plugin {plug.name} {plug.version} could not read {path.name}: {_error_text(exc)}"
+        warnings.warn(fr.error, PluginWarning, stacklevel=4)
         return fr
     if not isinstance(result, ReadResult):
         fr.error = f"plugin {plug.name} {plug.version} returned {type(result).__name__} from read(), not a ReadResult (a plugin bug)"
@@ -303,6 +307,49 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows)
     writer.close()
     fr.status = "ingested"
     return fr
+
+
+class PluginTimeout(PluginError, TimeoutError):
+    """A plugin's read did not finish within the ingest timeout."""
+
+
+def _child_read(conn, plug, path, vendor):
+    try:
+        conn.send(("ok", plug.read(path, vendor=vendor)))
+    except BaseException as exc:  # everything goes back to the parent as text
+        conn.send(("error", _error_text(exc)))
+    finally:
+        conn.close()
+
+
+def _read_isolated(plug, path: Path, vendor, timeout: float) -> ReadResult:
+    """``plug.read`` in a child process, killed after ``timeout`` seconds.
+
+    The result comes back through a pipe between two rotorbase processes (pickle of
+    our own objects, never of a catalog file).
+    """
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child_read, args=(child, plug, path, vendor), daemon=True)
+    proc.start()
+    child.close()
+    try:
+        if not parent.poll(timeout):
+            raise PluginTimeout(f"it did not finish within {timeout:g} s (stopped); raise --timeout if the file is just big")
+        try:
+            status, payload = parent.recv()
+        except EOFError:
+            raise PluginError(f"its process died (exit code {proc.exitcode})") from None
+    finally:
+        if proc.is_alive():
+            proc.kill()
+        proc.join(5)
+        parent.close()
+    if status == "error":
+        raise PluginError(payload)
+    return payload
 
 
 def _issues_frame(issues: list[RowIssue], plug) -> pd.DataFrame:

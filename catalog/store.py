@@ -512,14 +512,15 @@ class Catalog:
         return to_pandas(self._retrying(scan))
 
     # ------------------------------------------------------------------ writers
-    def ingest(self, paths, *, plugin: str | None = None, vendor: str | None = None, progress: bool = False):
+    def ingest(self, paths, *, plugin: str | None = None, vendor: str | None = None, progress: bool = False,
+               timeout: float | None = None):
         """Read vendor files, validate, and add them in one atomic snapshot.
 
         See :func:`rotorbase.catalog.ingest.ingest`; returns an ``IngestReport``.
         """
         from .ingest import ingest
 
-        return ingest(self, paths, plugin=plugin, vendor=vendor, progress=progress)
+        return ingest(self, paths, plugin=plugin, vendor=vendor, progress=progress, timeout=timeout)
 
     def transaction(self) -> Transaction:
         """A write transaction: stage sources, then :meth:`Transaction.commit`."""

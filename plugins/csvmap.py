@@ -10,7 +10,12 @@ rows are, which source column holds each canonical column, and in which unit::
     vendor = "T-Motor"            # optional: one vendor for every row
     encoding = "utf-8"            # optional: UTF-8 (with or without BOM), else latin-1
     skip_rows = 2                 # optional: lines (or sheet rows) before the header
-    sheet = "Motors"              # .xlsx only: the sheet to read
+    sheet = "Motors"              # .xlsx only: the sheet to read (name, or position from 1)
+    header = true                 # optional: false when the table has no header row
+    decimal = "auto"              # optional: "," or "." to fix the decimal mark
+    comment = "#"                 # optional: skip rows whose first cell starts with it
+    date = "2026-12"              # optional free text: description, title, date, source,
+                                  # license, notes, url (kept, not interpreted)
 
     [columns]                     # canonical name = source column
     model = "Model"               # header text (or its position, counting from 1)
@@ -28,10 +33,13 @@ The mapping is looked up beside the data file as ``<stem>.mapping.toml``,
 ``CsvMappingPlugin(mapping=path)`` or ``read(path, mapping=path)``.
 
 Units are converted to the SI unit of each field of :mod:`rotorbase.catalog.schema`
-with pint (any unit of the right dimension works: g, oz, lb, in, mm, mAh, Ah, rpm,
-rpm/V, mOhm, gf, deg, %...). A C-rating column takes ``unit = "C"`` (per hour); a
-percentage column of a fraction field takes ``unit = "%"``. Other rules, chosen to
-catch the mistakes people make:
+(exact factors for the common units, pint for any other unit of the right dimension:
+g, oz, lb, in, mm, mAh, Ah, rpm, rpm/V, mOhm, gf, deg, %...). A C-rating column takes
+``unit = "C"`` (per hour); a fraction field given in percent takes ``unit = "%"``; a
+thrust given in ``g``, ``kg`` or ``lb`` means gram-, kilogram- or pound-force. With
+``decimal = "auto"``, ``1,5`` and ``1.234,5`` are European and ``1,234.5`` is American;
+``1,500`` is read as 1.5 (set ``decimal = "."`` for comma thousands). Other rules,
+chosen to catch the mistakes people make:
 
 * a unit of the wrong dimension for its field, an unknown canonical name, a source
   column missing from the file, an unknown kind or top-level key: a
@@ -90,6 +98,63 @@ _HEADER_UNIT = re.compile(r"(?:[\[(]\s*([^\[\]()]+?)\s*[\])]|_([A-Za-z%]+))\s*$"
 _CELL_COUNT_FIELDS = ("series", "parallel", "min_cells", "max_cells")
 _C_RATING = re.compile(r"^([-+]?[\d.]+(?:[eE][-+]?\d+)?)[cC]$")  # "25C"
 _CURRENCY = re.compile(r"^\$|(?i:usd)$")
+
+
+# Exact factors to SI of the units people write most, so that reading a table needs no
+# pint registry (building one takes about a second); any other unit goes through pint.
+_DEG = math.pi / 180.0
+_EXACT: dict[str, dict[str, float]] = {
+    "kg": {"kg": 1.0, "g": units.GRAM, "gram": units.GRAM, "grams": units.GRAM, "mg": 1e-6, "oz": units.OUNCE,
+           "ounce": units.OUNCE, "lb": 0.45359237, "lbs": 0.45359237},
+    "m": {"m": 1.0, "mm": units.MM, "cm": 0.01, "in": units.INCH, "inch": units.INCH, "inches": units.INCH,
+          "in.": units.INCH, '"': units.INCH, "ft": 0.3048},
+    "rad/(s*V)": {"rpm/V": units.KV_RPM_PER_V, "rpm/v": units.KV_RPM_PER_V, "kv": units.KV_RPM_PER_V,
+                  "KV": units.KV_RPM_PER_V, "Kv": units.KV_RPM_PER_V, "rad/(s*V)": 1.0, "rad/s/V": 1.0},
+    "rad/s": {"rpm": units.RPM, "RPM": units.RPM, "rev/min": units.RPM, "revolution/minute": units.RPM,
+              "rev/s": 2 * math.pi, "revolution/second": 2 * math.pi, "rad/s": 1.0},
+    "ohm": {"ohm": 1.0, "Ohm": 1.0, "\u03a9": 1.0, "mOhm": units.MOHM, "mohm": units.MOHM, "milliohm": units.MOHM,
+            "m\u03a9": units.MOHM},
+    "C": {"mAh": units.MAH, "Ah": 3600.0, "C": 1.0},
+    "A": {"A": 1.0, "mA": 1e-3},
+    "V": {"V": 1.0, "mV": 1e-3, "kV": 1e3},
+    "W": {"W": 1.0, "kW": 1e3},
+    "N": {"N": 1.0, "gf": units.GRAM_FORCE, "kgf": units.STANDARD_GRAVITY, "lbf": units.POUND_FORCE},
+    "N*m": {"N*m": 1.0, "Nm": 1.0, "N m": 1.0},
+    "rad": {"rad": 1.0, "deg": _DEG, "\u00b0": _DEG},
+}
+_ANGLE = re.compile(r"rad|rev|rpm|turn|deg|\u00b0|cycle|kv", re.IGNORECASE)
+_QUANTITY = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(\S.*?)?\s*$")
+
+
+def _si_factor(unit: str, target: str) -> float:
+    """Factor from ``unit`` to the SI unit ``target``; UnitError when they do not convert."""
+    exact = _EXACT.get(target, {}).get(unit)
+    if exact is not None:
+        return exact
+    if any(unit in table for table in _EXACT.values()):
+        raise UnitError(f"unit {unit!r} cannot be converted to {target!r}")
+    if "rad" in target and not _ANGLE.search(unit):
+        # pint treats the radian as dimensionless, so "Hz" or "1/min" would convert to
+        # rad/s silently off by 2 pi: make the user say which turn they mean.
+        raise UnitError(f"unit {unit!r} is ambiguous for an angular quantity; write rpm, rev/s or rad/s")
+    return units.parse_quantity(f"1 {unit}", target)
+
+
+def _quantity(text: str, fld: schema.Field) -> float:
+    """A cell or constant with its unit ("35 g", "10 V", "85 %") in the SI unit of ``fld``."""
+    m = _QUANTITY.match(text)
+    if m is None:
+        if fld.unit and any(c.isdigit() for c in text):
+            return units.parse_quantity(text, fld.unit)  # pint reads what the fast path cannot
+        raise UnitError(f"{text!r} is not a number")
+    number, unit = float(m.group(1)), m.group(2)
+    if unit is None:
+        raise UnitError(f"{text!r} has no unit; write it with one, e.g. \"{text.strip()} {fld.display_unit or fld.unit}\"")
+    if not fld.unit:
+        if unit in ("%", "percent"):
+            return number * 0.01
+        raise UnitError(f"{text!r}: this column is a plain number and takes no unit")
+    return number * _si_factor(_force_unit(fld, unit), fld.unit)
 
 
 @dataclass(frozen=True)
@@ -258,7 +323,7 @@ def _unit_factor(fld: schema.Field, unit: str, where: str, key: str) -> float:
     if not unit:
         return 1.0
     try:
-        return units.parse_quantity(f"1 {_force_unit(fld, unit)}", fld.unit, what=key)
+        return _si_factor(_force_unit(fld, unit), fld.unit)
     except UnitError:
         shown = fld.display_unit or fld.unit or "no unit"
         raise SourceFormatError(
@@ -277,7 +342,7 @@ def _header_unit(fld: schema.Field, header: str) -> tuple[str, float] | None:
     token = (m.group(1) or m.group(2)).strip()
     token = _force_unit(fld, token)
     try:
-        return token, units.parse_quantity(f"1 {token}", fld.unit)
+        return token, _si_factor(token, fld.unit)
     except UnitError:  # text pint cannot read, or of another dimension, is no unit hint
         return None
 
@@ -350,17 +415,21 @@ def _constant(key, val, fields, kind, where):
         return val
     if isinstance(val, bool) or not isinstance(val, (int, float, str)):
         raise SourceFormatError(f"{what} = {val!r} must be a number or a quantity such as \"10 V\"")
-    if fld.unit == "USD" or fld.unit == "1/h":
+    if fld.unit in ("USD", "1/h"):
         if isinstance(val, str):
-            m = re.match(r"^\s*([-+]?[\d.eE+-]+)\s*(USD|\$|C|1/h)?\s*$", val)
-            if not m:
+            m = _QUANTITY.match(val)
+            if m is None or m.group(2) not in (None, "USD", "C", "1/h"):
                 raise SourceFormatError(f"{what} = {val!r}: write a number, e.g. {key} = 25")
             return float(m.group(1))
         return float(val)
+    if not fld.unit and not isinstance(val, str):
+        return float(val)
+    if not isinstance(val, str):
+        raise SourceFormatError(f"{what} = {val!r} has no unit; write it with one, e.g. {key} = \"{val} {fld.display_unit or fld.unit}\"")
     try:
-        return units.parse_quantity(val, fld.unit, what=key)
+        return _quantity(val, fld)
     except UnitError as exc:
-        raise SourceFormatError(f"{what}: {exc}") from None
+        raise SourceFormatError(f"{what} = {val!r}: {exc}; give a unit of {fld.unit}, e.g. \"1 {fld.display_unit or fld.unit}\"") from None
 
 
 def find_mapping(path) -> Path | None:
@@ -408,8 +477,11 @@ class CsvMappingPlugin(VendorPlugin):
             if chosen is None:
                 p = Path(path)
                 raise SourceFormatError(
-                    f"{p}: no mapping file found for this table; write {p.stem}.toml beside it (kind = \"motor\" and a "
-                    f"[columns] table: see 'rotorbase plugins' and the csv plugin's documentation) or pass one explicitly"
+                    f"{p}: no mapping file found for this table; write {p.stem}.toml beside it, saying which kind the "
+                    f"rows are and which of your columns holds each canonical column, in which unit, e.g. "
+                    f"'kind = \"motor\"' then '[columns]' with 'model = \"Model\"', "
+                    f"'kv = {{ column = \"KV\", unit = \"rpm/V\" }}', 'mass = {{ column = \"Weight\", unit = \"g\" }}' "
+                    f"(list the canonical columns with 'rotorbase catalog schema motor')"
                 )
         if isinstance(chosen, Mapping):
             return chosen
@@ -419,6 +491,8 @@ class CsvMappingPlugin(VendorPlugin):
 
     def read(self, path: Path, *, vendor: str | None = None, mapping=None) -> ReadResult:
         path = Path(path)
+        if not path.exists():
+            raise SourceFormatError(f"{path}: no such file")
         m = self.mapping_for(path, mapping)
         return read_table(path, m, vendor=vendor or self.vendor)
 
@@ -581,7 +655,7 @@ def _cells(table: pd.DataFrame, locs: list[str], m: Mapping, delimiter: str, not
     stripped = table.apply(lambda c: c.str.strip()) if table.shape[1] else table
     keep = (stripped != "").any(axis=1).to_numpy() if table.shape[1] else np.zeros(len(table), bool)
     if m.comment and table.shape[1]:
-        keep &= ~stripped[0].str.startswith(m.comment).to_numpy()
+        keep = keep & ~stripped[0].str.startswith(m.comment).to_numpy()
     table, stripped, locs_a = table[keep], stripped[keep], locs_a[keep]
     header, issues = None, []
     if m.header:
@@ -651,6 +725,22 @@ def _normalise_numbers(s: pd.Series, decimal: str) -> pd.Series:
     return out.str.replace(",", ".", regex=False)
 
 
+_PLAIN_NUMBER = r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$"
+
+
+def _plain_numbers(text: pd.Series) -> np.ndarray:
+    """Cells that are plain numbers as floats (NaN elsewhere), vectorised in Arrow."""
+    import pyarrow.compute as pc
+
+    arr = pa.array(text, type=pa.string(), from_pandas=True)
+    plain = pc.match_substring_regex(arr, _PLAIN_NUMBER)
+    try:
+        out = pc.cast(pc.if_else(plain, arr, pa.scalar(None, pa.string())), pa.float64())
+    except pa.ArrowInvalid:  # a cell Arrow's parser refuses after all: let pandas decide
+        return pd.to_numeric(text, errors="coerce").to_numpy(dtype=float, na_value=np.nan)
+    return out.to_numpy(zero_copy_only=False).astype(float, copy=True)
+
+
 def _convert(raw: pd.Series, spec: ColumnSpec, fld: schema.Field, m: Mapping, locs, source_col: str, issues: list):
     """One source column to its canonical dtype in SI; failing cells become RowIssues."""
     text = raw.str.strip()
@@ -676,10 +766,9 @@ def _convert(raw: pd.Series, spec: ColumnSpec, fld: schema.Field, m: Mapping, lo
     formula = text.str.startswith("=").to_numpy() & ~missing
     # Plain numbers parse in one vectorised call; only the other cells (decimal commas,
     # "6S", "25C", "$12", "35 g") are looked at more closely.
-    num = pd.to_numeric(text.where(~(missing | formula)), errors="coerce").to_numpy(dtype=float, na_value=np.nan)
+    num = _plain_numbers(text.where(~(missing | formula)))
     todo = np.flatnonzero(np.isnan(num) & ~missing & ~formula)
     values = num * spec.factor
-    bad = np.zeros(len(num), dtype=bool)
     if todo.size:
         clean = _normalise_numbers(text.iloc[todo], m.decimal)
         if fld.type == pa.int64() and spec.key in _CELL_COUNT_FIELDS:
@@ -695,8 +784,8 @@ def _convert(raw: pd.Series, spec: ColumnSpec, fld: schema.Field, m: Mapping, lo
             try:
                 values[i] = _quantity(cell, fld) * spec.scale
             except UnitError:
-                bad[i] = True
-    bad |= ~np.isfinite(values) & ~np.isnan(num) | (np.isnan(values) & ~missing & ~formula)
+                continue
+    bad = ~np.isfinite(values) & ~missing & ~formula
     values[bad | formula] = np.nan
     unit_txt = spec.unit or fld.unit or "no unit"
     issue(

@@ -330,9 +330,10 @@ def check_deterministic(ctx: _Context) -> list[str]:
             pd.testing.assert_frame_equal(a.tables[k], b.tables[k], check_exact=True)
         except AssertionError as exc:
             out.append(f"{k}: two reads of the same file differ ({str(exc).splitlines()[0]})")
-    if [vars(i) if isinstance(i, RowIssue) else i for i in a.issues] != [
-        vars(i) if isinstance(i, RowIssue) else i for i in b.issues
-    ]:
+    def issues(res):  # repr: a NaN value must compare equal to itself
+        return [repr(vars(i)) if isinstance(i, RowIssue) else repr(i) for i in res.issues]
+
+    if issues(a) != issues(b):
         out.append("issues differ between two reads of the same file")
     return out
 

@@ -277,6 +277,17 @@ class Law:
         numpy.ndarray or float
             Target in SI (e.g. kg, ohm), technology factor included.
         """
+        y, outside = self.evaluate(features, group=group, **kw)
+        if check_domain and outside:
+            warn_extrapolation(outside)
+        return y
+
+    def evaluate(self, features: Mapping[str, Any] | None = None, *, group=None, **kw):
+        """Like :meth:`predict`, but return ``(y, messages)`` instead of warning.
+
+        ``messages`` lists the inputs outside the validity domain; callers that evaluate
+        a law several times for one result warn once with all of them.
+        """
         given = dict(features or {}, **kw)
         missing = [f for f in self.features if f not in given]
         if missing:
@@ -295,24 +306,24 @@ class Law:
         else:
             arrays = np.broadcast_arrays(*arrays)
         shape = arrays[0].shape
-        x_si = np.stack([a.reshape(-1) for a in arrays], axis=1) if arrays else np.zeros((1, 0))
+        x_si = np.stack([a.reshape(-1) for a in arrays], axis=1)
         scale = np.array([unit_factor(un) for un in self.feature_units], dtype=float)
         x = x_si / scale
         y = np.empty(x.shape[0])
+        outside: list[str] = []
         if self.group is None:
-            if check_domain:
-                self._check_domain(x_si, None)
+            outside += self._outside(x_si, None)
             y[:] = self.curve(x, self.coef(None))
         else:
             gflat = garr.reshape(-1)
             for g in _unique(gflat):  # a loop over groups (a handful), not over parts
                 sel = _group_mask(gflat, g)
-                if check_domain:
-                    self._check_domain(x_si[sel], self._group_key(g))
-                y[sel] = self.curve(x[sel], self.coef(self._group_key(g)))
+                key = self._group_key(g)
+                outside += self._outside(x_si[sel], key)
+                y[sel] = self.curve(x[sel], self.coef(key))
         y = y * self.technology_factor * unit_factor(self.target_unit)
         y = y.reshape(shape)
-        return float(y) if y.ndim == 0 else y
+        return (float(y) if y.ndim == 0 else y), outside
 
     def _group_key(self, g):
         """The stored key matching group value ``g`` (ints stay ints, text matches case-insensitively)."""
@@ -321,10 +332,11 @@ class Law:
                 return key
         raise LawError(self._group_message(g if not isinstance(g, np.generic) else g.item()))
 
-    def _check_domain(self, x_si: np.ndarray, group) -> None:
+    def _outside(self, x_si: np.ndarray, group) -> list[str]:
+        """Messages for the inputs outside the validity domain (empty when inside or unknown)."""
         dom = self.domain_of(group)
         if not dom or x_si.size == 0:
-            return
+            return []
         parts = []
         for j, f in enumerate(self.features):
             if f not in dom:
@@ -341,14 +353,10 @@ class Law:
             if below or above:
                 worst = col.min() if below else col.max()
                 parts.append(f"{f} = {worst / fac:.4g} {un} (domain {lo / fac:.4g} to {hi / fac:.4g} {un})")
-        if parts:
-            where = f" for {self.group} = {group}" if self.group is not None else ""
-            warnings.warn(
-                f"law {self.name!r}{where} used outside its validity domain: {'; '.join(parts)}; "
-                f"the result is an extrapolation",
-                ExtrapolationWarning,
-                stacklevel=4,
-            )
+        if not parts:
+            return []
+        where = f" for {self.group} = {group}" if self.group is not None else ""
+        return [f"law {self.name!r}{where}: {'; '.join(parts)}"]
 
     # ------------------------------------------------------------ (de)serial
     def to_dict(self) -> dict:
@@ -452,6 +460,15 @@ class Law:
 
     def with_fit(self, **changes) -> "Law":
         return replace(self, **changes)
+
+
+def warn_extrapolation(messages: list[str], stacklevel: int = 4) -> None:
+    """One :class:`ExtrapolationWarning` for all the out-of-domain inputs of one call."""
+    warnings.warn(
+        f"used outside the validity domain, the result is an extrapolation: {' | '.join(messages)}",
+        ExtrapolationWarning,
+        stacklevel=stacklevel,
+    )
 
 
 def _unique(values: np.ndarray) -> list:

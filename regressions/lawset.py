@@ -19,7 +19,7 @@ import numpy as np
 
 from rotorbase.errors import LawError
 
-from .laws import Law, LawFile, parse_laws_toml
+from .laws import Law, LawFile, parse_laws_toml, warn_extrapolation
 
 #: Sizing roles -> (catalog kind, target column, names of the inputs the method provides).
 ROLES: dict[str, tuple[str, str, tuple[str, ...]]] = {
@@ -173,13 +173,18 @@ class LawSet:
         if law.group != "series":
             return law.predict(capacity=cap, series=s, stored_energy=energy)
         out = np.empty(cap.shape, dtype=float)
+        outside: list[str] = []
         for n in np.unique(s):  # a loop over distinct cell counts (a handful)
             sel = s == n
             packs, _ = _pack_rule(law, int(n))
             total = np.zeros(int(sel.sum()))
             for size, count, scale in packs:
-                total += count * scale * law.predict(capacity=cap[sel], group=np.full(total.shape, size))
+                y, msg = law.evaluate(capacity=cap[sel], group=np.full(total.shape, size))
+                total += count * scale * y
+                outside += [m for m in msg if m not in outside]
             out[sel] = total
+        if outside:
+            warn_extrapolation(outside, stacklevel=4)
         return out
 
     # ---------------------------------------------------------- conversions

@@ -24,6 +24,26 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
 
+def _second_feature_curves(ax, law: Law, gf, fx: float, fy: float, log: bool) -> None:
+    """Two-feature laws: one refit curve per value of a discrete second feature (cell count)."""
+    if len(law.features) != 2:
+        return
+    f2 = unit_factor(law.feature_units[1])
+    second = gf.x[gf.inlier, 1] / f2
+    values = np.unique(second)
+    if values.size > 6:
+        return
+    x = gf.x[gf.inlier, 0] / fx
+    lo, hi = x.min(), x.max()
+    grid = np.geomspace(lo, hi, 200) if log else np.linspace(lo, hi, 200)
+    band = np.exp(gf.stats["spread"])
+    for v in values:
+        yfit = law.curve(np.column_stack([grid, np.full_like(grid, v)]), gf.coefficients)
+        line = ax.plot(grid, yfit, lw=1.6, label=f"refit at {law.features[1]} = {v:g}")[0]
+        ax.fill_between(grid, yfit / band, yfit * band, color=line.get_color(), alpha=0.1, lw=0)
+    ax.plot([], [], " ", label=f"R$^2$={gf.stats['r2']:.3f}")
+
+
 def plot_fit(result: FitResult, path, *, reference: Law | None = None, title: str | None = None) -> Path:
     """Draw one fitted law (first feature on the x axis) to ``path`` (PNG) and return it.
 
@@ -54,6 +74,7 @@ def plot_fit(result: FitResult, path, *, reference: Law | None = None, title: st
             ax.scatter(x[~gf.inlier], y[~gf.inlier], s=14, marker="x", color=c, alpha=0.8,
                        label=f"{gname}outliers ({int((~gf.inlier).sum())})")
         if not one_feature:
+            _second_feature_curves(ax, law, gf, fx, fy, log)
             continue
         lo, hi = x[gf.inlier].min(), x[gf.inlier].max()
         grid = np.geomspace(lo, hi, 200) if log or (lo > 0 and hi / lo > 20) else np.linspace(lo, hi, 200)

@@ -169,25 +169,25 @@ class LowReynoldsAirfoil:
 
     def __call__(self, alpha, re, mach=0.0):
         alpha = np.asarray(alpha, dtype=float)
-        a = self.lift_slope_at(re, mach)
-        cl_hi = self.cl_max_at(re)
+        # One log of Re serves the three power laws (same values as the *_at methods).
+        lr = np.log(np.maximum(np.asarray(re, dtype=float), self.re_min) / RE_REF)
+        a = self.lift_slope * np.exp(self.lift_re_exponent * lr) * prandtl_glauert(mach, self.mach_limit)
+        cl_hi = self.cl_max * np.exp(self.cl_max_re_exponent * lr)
         cl_lo = -self.cl_min_ratio * cl_hi
         x = alpha - self.alpha0
-        # Attached lift, saturating smoothly at the limits (a softened clip keeps the
-        # residual of the BEM solve continuous, which the bracketed root needs).
-        cl_lin = a * x
-        cl_att = np.clip(cl_lin, cl_lo, cl_hi)
-        cd0 = self.cd_min_at(re)
+        # Attached lift, capped at the lift limits (continuous, as the bracketed BEM
+        # root needs; the tanh blend below rounds the corners).
+        cl_att = np.clip(a * x, cl_lo, cl_hi)
+        cd0 = self.cd_min * np.exp(-self.drag_re_exponent * lr)
         cd_att = cd0 + self.drag_bucket * (cl_att - self.cl_design) ** 2
         # Stall angles relative to zero lift; the tanh weight is 1 between them.
         x_hi = cl_hi / a
         x_lo = cl_lo / a
         w = 0.25 * (1.0 - np.tanh((x - x_hi) / self.stall_width)) * (1.0 + np.tanh((x - x_lo) / self.stall_width))
-        s, c = np.sin(alpha), np.cos(alpha)
-        cl_fp = self.cd90 * s * c
-        cd_fp = self.cd90 * s * s + cd0
-        cl = w * cl_att + (1.0 - w) * cl_fp
-        cd = w * cd_att + (1.0 - w) * cd_fp
+        s2 = np.sin(2.0 * alpha)
+        sin2 = 0.5 * (1.0 - np.cos(2.0 * alpha))
+        cl = w * cl_att + (1.0 - w) * (0.5 * self.cd90 * s2)
+        cd = w * cd_att + (1.0 - w) * (self.cd90 * sin2 + cd0)
         return cl, cd
 
 

@@ -475,28 +475,31 @@ class _Elements:
         self.rho_over_mu = rep(flat["rho"][sl] / flat["mu"][sl])
         self.a = rep(flat["a"][sl])
         self.sigma = self.B * self.chord / (2.0 * np.pi * self.r)
+        # Prandtl exponents times |sin phi|: f_tip = k_tip / |sin phi| (Ning 2014 eq. 19).
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.k_tip = np.maximum(0.5 * self.B * (self.R - self.r) / self.r, 0.0)
+            self.k_hub = np.where(self.Rh > 0, np.maximum(0.5 * self.B * (self.r - self.Rh) / self.Rh, 0.0), np.inf)
+        self.re_per_w = self.rho_over_mu * self.chord
         self.tip_loss, self.hub_loss, self.swirl = tip_loss, hub_loss, swirl
         self.shape = (P, N)
 
     def loss(self, sa, i):
         """Prandtl tip and hub loss F at |sin phi| = sa for elements i. [-]"""
-        F = np.ones_like(sa)
-        sa = np.maximum(sa, 1e-300)
+        inv = 1.0 / np.maximum(sa, 1e-300)
+        F = None
         if self.tip_loss:
-            ft = 0.5 * self.B[i] * (self.R[i] - self.r[i]) / (self.r[i] * sa)
-            F = F * (2.0 / np.pi) * np.arccos(np.clip(np.exp(-ft), 0.0, 1.0))
+            F = np.arccos(np.exp(-self.k_tip[i] * inv)) * (2.0 / np.pi)
         if self.hub_loss:
-            fh = 0.5 * self.B[i] * (self.r[i] - self.Rh[i]) / (np.maximum(self.Rh[i], 1e-300) * sa)
-            fh = np.where(self.Rh[i] > 0, fh, np.inf)
-            F = F * (2.0 / np.pi) * np.arccos(np.clip(np.exp(-fh), 0.0, 1.0))
-        return F
+            Fh = np.arccos(np.exp(-self.k_hub[i] * inv)) * (2.0 / np.pi)
+            F = Fh if F is None else F * Fh
+        return np.ones_like(sa) if F is None else F
 
     def evaluate(self, phi, i, airfoil, full=False):
         s, c = np.sin(phi), np.cos(phi)
         sa = np.abs(s)
         F = self.loss(sa, i)
         w_ns = self.omega_r[i] / c  # relative speed without swirl (Re, Mach; see module doc)
-        re = self.rho_over_mu[i] * w_ns * self.chord[i]
+        re = self.re_per_w[i] * w_ns
         mach = w_ns / self.a[i]
         alpha = self.twist[i] - phi
         cl, cd = airfoil(alpha, re, mach)

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rotorbase.errors import ConvergenceError, MissionError, RotorbaseWarning, SizingError
-from rotorbase.units import GRAM, INCH, MAH, MINUTE, RPM, STANDARD_GRAVITY
+from rotorbase.units import INCH, MAH, MINUTE, RPM, STANDARD_GRAVITY
 
 from . import atmosphere, battery, electrical, forward, loadfactor
 from .mission import Mission
@@ -65,7 +65,27 @@ class SizingResult:
     """A sized multicopter (SI units; ``to_dict`` gives the domain-unit report).
 
     Masses [kg] (motor, ESC and propeller masses are per unit), capacity [C], currents
-    [A], powers [W], speeds [rad/s], Kv [rad/(s V)], times [s], lengths [m].
+    [A], powers [W], speeds [rad/s], Kv [rad/(s V)], times [s], lengths [m]. Meanings
+    where a name could be read two ways:
+
+    max_continuous_current   motor-side current of one ESC at maximum thrust (the ESC
+                             laws' input, Table 2's "max continuous current").
+    battery_max_current      battery current at maximum thrust (all motors + payload).
+    battery_current_limit    capacity x C-rating.
+    max_power                electrical input of all motors at maximum thrust (the motor
+                             mass law takes it per motor: Table 2's "max power consumption").
+    max_shaft_power          rotor shaft power of all rotors at maximum thrust (BEMT).
+    hover_power              battery power in hover at take-off mass, payload and avionics
+                             included; hover_current is its current.
+    hover_shaft_power        rotor shaft power of one rotor in hover.
+    hover_bus_voltage        battery voltage under the hover load (internal-resistance sag).
+    hover_time               hover endurance at take-off mass on the usable capacity.
+    hover_throttle           first-order motor: the ESC duty cycle in hover; paper motor:
+                             hover speed / max speed.
+    tip_mach                 tip Mach number at maximum thrust.
+    iterations               closure evaluations (bracket search + root).
+    checks                   tip Mach and hover throttle against their limits.
+    segments                 per-segment records of the profile (domain units).
     """
 
     mission: str
@@ -267,6 +287,8 @@ class _Batch:
         self.fixed_mass = self.payload_mass + self.avionics_mass
         self.frac = self.structure_fraction + self.wire_fraction
         self.rotor_key = [(m.airfoil, m.cl_alpha, m.cd0, m.swirl) for m in ms]
+        groups = {k: g for g, k in enumerate(dict.fromkeys(self.rotor_key))}
+        self._rotor_group = np.array([groups[k] for k in self.rotor_key], dtype=float)
         self.liquid_volume = np.array(
             [sum(s.sprayed_mass / s.liquid_density for s in m.segments()) for m in ms]
         )
@@ -390,6 +412,18 @@ class _Batch:
         return f
 
     def _rotor(self, thrust, climb, diameter, pitch, mission_of_point, rho, mu, a_s):
+        # identical operating points (the take-off hover and a hover segment, the max point
+        # and a full-throttle segment) are solved once
+        key = np.stack([thrust, climb, diameter, pitch, self.blade_count[mission_of_point], rho, mu, a_s,
+                        self._rotor_group[mission_of_point]], axis=1)
+        uniq, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+        inverse = inverse.ravel()
+        if uniq.shape[0] < thrust.size:
+            out = self._rotor_unique(*(a[first] for a in (thrust, climb, diameter, pitch, mission_of_point, rho, mu, a_s)))
+            return tuple(o[inverse] for o in out)
+        return self._rotor_unique(thrust, climb, diameter, pitch, mission_of_point, rho, mu, a_s)
+
+    def _rotor_unique(self, thrust, climb, diameter, pitch, mission_of_point, rho, mu, a_s):
         from . import bemt
 
         omega = np.empty(thrust.size)

@@ -157,8 +157,8 @@ def physical_motor_current(
         b = vbus + r * i0
         disc = b * b - 4.0 * r * (vbus * i0 + ps)
         with np.errstate(invalid="ignore", divide="ignore"):
-            root = np.sqrt(disc)
-            i = np.where(r > 0, 2.0 * (vbus * i0 + ps) / (b + root), i0 + ps / vbus)
+            # 2c / (b + sqrt(b^2 - 4 R c)): the lower root, also exact when R = 0
+            i = 2.0 * (vbus * i0 + ps) / (b + np.sqrt(disc))
         return np.where(disc >= 0, i, np.nan)
 
     vbus = voc.copy()

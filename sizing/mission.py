@@ -272,7 +272,12 @@ class Mission:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise MissionError(f"{p}: not valid TOML ({exc}); values with units are quoted, e.g. payload_mass = \"10 kg\"") from None
-        return cls.from_dict(data, source=str(p), default_name=p.stem)
+        mission = cls.from_dict(data, source=str(p), default_name=p.stem)
+        laws = Path(mission.laws)
+        if laws.suffix.lower() == ".json" and not laws.is_absolute():
+            # a fitted law set named in the file is found next to the file
+            mission = replace(mission, laws=str(p.parent / laws))
+        return mission
 
     @classmethod
     def from_dict(cls, data: dict, *, source: str = "mission", default_name: str = "mission") -> "Mission":
@@ -627,7 +632,7 @@ def defaults_table():
             rows.append(_row("top level" if not sec else f"[{sec}]", key, k))
     for key, k in SEGMENT_SPEC.items():
         rows.append(_row("[[profile]]", key, k))
-    return pd.DataFrame(rows, columns=["table", "key", "default", "unit", "range", "meaning"])
+    return pd.DataFrame(rows, columns=["table", "key", "default", "unit", "range or choices", "meaning"])
 
 
 def _row(table, key, k: _Key):
@@ -639,5 +644,6 @@ def _row(table, key, k: _Key):
         default = f"{k.default:.4g}"
     else:
         default = str(k.default)
-    unit = {"int": "-", "str": "text", "bool": "true/false", "choice": " | ".join(k.choices), "": "-"}.get(k.unit, k.unit)
-    return [table, key, default, unit, _range_text(k), k.doc]
+    unit = {"int": "-", "str": "text", "bool": "true/false", "choice": "text", "": "-"}.get(k.unit, k.unit)
+    allowed = " | ".join(k.choices) if k.unit == "choice" else _range_text(k)
+    return [table, key, default, unit, allowed, k.doc]

@@ -8,7 +8,9 @@ A sweep file (TOML) names a base mission and the inputs to vary::
     [grid]                             # every combination (cartesian product)
     payload = { from = "4 kg", to = "16 kg", steps = 7 }
     flight_time = ["8 min", "12 min", "16 min", "20 min", "25 min"]
-    rotor_count = [4, 6, 8]
+    [grid.layout]                      # a table of lists: varied together, not crossed
+    rotor_count = [4, 6, 8]            # (one diameter per rotor count)
+    diameter = ["30 in", "24 in", "21 in"]
 
     [sample]                           # or: a space-filling sample (scipy.stats.qmc)
     n = 256
@@ -67,7 +69,8 @@ class Sweep:
     def fingerprint(self) -> str:
         """Identifies the study, so that a resume never mixes two different sweeps."""
         blob = json.dumps(
-            {"base": self.base, "variables": self.variables, "points": self.points, "recommend": self.recommend},
+            {"base": self.base, "variables": self.variables, "points": self.points, "chunk": self.chunk,
+             "recommend": self.recommend},
             sort_keys=True,
             default=str,
         )
@@ -83,6 +86,23 @@ def _si_unit(unit: str):
     if not unit:
         return ""
     return str(registry().Quantity(1.0, unit).to_base_units().units)
+
+
+def input_columns(names) -> dict[str, tuple[str, float]]:
+    """Result-table header and SI factor of each varied input: ``payload -> ("payload [kg]", 1.0)``.
+
+    Inputs are shown in the unit :data:`rotorbase.sizing.mission.VARIABLES` names
+    (flight time in min, diameter in in); the bracketed unit also keeps an input apart
+    from the sizing report's quantity of the same name (``rotor_count``, ``load_factor``).
+    """
+    from rotorbase.sizing.mission import VARIABLES
+
+    out = {}
+    for name in names:
+        unit = VARIABLES[name][1]
+        factor = parse_quantity(f"1 {unit}", _si_unit(unit)) if unit else 1.0
+        out[name] = (f"{name} [{unit or '-'}]", factor)
+    return out
 
 
 def _variable(name: str, where: str):
@@ -155,12 +175,7 @@ def load_sweep(path) -> Sweep:
     if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
         raise MissionError(f"{p}: chunk = {chunk!r}: give a whole number of missions per task >= 1")
     if "grid" in data:
-        grid = data["grid"]
-        names = tuple(grid)
-        if not names:
-            raise MissionError(f"{p}: [grid] is empty; add variables such as payload = [\"4 kg\", \"8 kg\"]")
-        axes = [_axis(n, grid[n], _variable(n, f"{p} [grid]"), f"[grid]", need_steps=True) for n in names]
-        points = tuple(tuple(float(v) for v in combo) for combo in itertools.product(*axes))
+        names, points = _grid(data["grid"], p)
     else:
         sample = dict(data["sample"])
         n = sample.pop("n", None)
@@ -189,71 +204,166 @@ def load_sweep(path) -> Sweep:
     return Sweep(base, base_source, names, points, chunk, rec, str(p))
 
 
+def _grid(grid: dict, p: Path) -> tuple[tuple[str, ...], tuple[tuple[float, ...], ...]]:
+    """Every combination of the axes; a sub-table of lists is one axis whose variables
+    change together (``[grid.layout] rotor_count = [4, 8], diameter = ["30 in", "21 in"]``)."""
+    from rotorbase.sizing.mission import VARIABLES
+
+    if not grid:
+        raise MissionError(f"{p}: [grid] is empty; add variables such as payload = [\"4 kg\", \"8 kg\"]")
+    names: list[str] = []
+    axes: list[list[tuple[float, ...]]] = []
+    for key, spec in grid.items():
+        if isinstance(spec, dict) and key not in VARIABLES:
+            where = f"[grid.{key}]"
+            if not spec or not all(isinstance(v, list) for v in spec.values()):
+                raise MissionError(
+                    f"{p}: {where} varies its variables together: give each a list of values of the same length, "
+                    f"e.g. rotor_count = [4, 8] and diameter = [\"30 in\", \"21 in\"] (or, if {key!r} was meant "
+                    f"as a variable, the variables are: {', '.join(VARIABLES)})"
+                )
+            lengths = {n: len(v) for n, v in spec.items()}
+            if len(set(lengths.values())) != 1:
+                raise MissionError(f"{p}: {where}: the lists must have the same length (got {lengths})")
+            cols = [_axis(n, v, _variable(n, f"{p} {where}"), where, need_steps=True) for n, v in spec.items()]
+            names.extend(spec)
+            axes.append(list(zip(*cols)))
+        else:
+            names.append(key)
+            axes.append([(v,) for v in _axis(key, spec, _variable(key, f"{p} [grid]"), "[grid]", need_steps=True)])
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise MissionError(f"{p}: [grid] varies {', '.join(dup)} more than once; name each variable once")
+    points = tuple(tuple(float(v) for part in combo for v in part) for combo in itertools.product(*axes))
+    return tuple(names), points
+
+
 def _unit_sample(method: str, n: int, d: int, seed: int) -> np.ndarray:
     from scipy.stats import qmc
 
     if method == "sobol":
-        # scramble keeps the points space-filling for any n (n need not be a power of 2).
-        return qmc.Sobol(d, scramble=True, seed=seed).random(n)
+        import warnings
+
+        # Scrambled Sobol points are space-filling for any n; a power of 2 only adds the
+        # balance property scipy warns about, which a design study does not rely on.
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*balance properties of Sobol.*")
+            return qmc.Sobol(d, scramble=True, seed=seed).random(n)
     if method == "lhs":
         return qmc.LatinHypercube(d, seed=seed).random(n)
     return np.random.default_rng(seed).random((n, d))
 
 
 # ----------------------------------------------------------------------- the work
+#: Leading columns of the result table (then the sizing report, then the builds).
+LEAD_COLUMNS = ("mission_id", "status", "message", "warnings")
+
+
 def run_chunk(chunk: list[dict], base: dict, base_source: str, recommend: dict, tables=None) -> pd.DataFrame:
     """Size (and recommend) one chunk of missions. Pure: plain data in, a table out.
 
+    The chunk is sized in one vectorised batch (:func:`rotorbase.sizing.closure.size_many`).
     A mission that cannot be sized is a row with ``status`` "no-closure" or "error" and
     its message, never an exception: one bad corner of a study must not stop the rest.
+    Warnings (e.g. a law used outside its fitted domain) are kept in the ``warnings``
+    column rather than printed once per mission: those of the chunk's sizing batch, and
+    those of the mission's own recommendation.
     """
-    from rotorbase.sizing.closure import size
+    import warnings
+
+    from rotorbase.sizing.closure import size_many
     from rotorbase.sizing.mission import Mission
 
     base_mission = Mission.from_dict(base, source=base_source, default_name=Path(base_source).stem)
-    rows = []
-    for rec in chunk:
-        row = dict(rec)
+    rows, missions = [], {}
+    labels = input_columns([n for n in (chunk[0] if chunk else {}) if n != "mission_id"])
+    for j, rec in enumerate(chunk):
+        row = {"mission_id": rec["mission_id"], "status": "ok", "message": "", "warnings": ""}
+        row.update({label: rec[n] / f for n, (label, f) in labels.items()})
         try:
             mission = base_mission
             for name, value in rec.items():
                 if name != "mission_id":
                     mission = mission.with_value(name, value)
-            result = size(mission)
-            row.update({k: v for k, v in result.to_dict().items() if _scalar(v)})
-            row["status"], row["message"] = "ok", ""
-            if recommend:
-                row.update(_recommend_columns(mission, result, recommend, tables))
-        except SizingError as exc:
-            row["status"], row["message"] = "no-closure", str(exc)
+            missions[j] = mission
         except RotorbaseError as exc:
             row["status"], row["message"] = "error", str(exc)
         rows.append(row)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        results, failures = _size_batch(size_many, list(missions.values()))
+    seen = _messages(caught)
+    for (j, mission), result, k in zip(missions.items(), results, range(len(missions))):
+        row = rows[j]
+        if k in failures:
+            err = failures[k]
+            row["status"] = "no-closure" if isinstance(err, SizingError) else "error"
+            row["message"] = str(err)
+            continue
+        row.update({key: v for key, v in result.to_dict().items() if _scalar(v)})
+        if recommend:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    row.update(_recommend_columns(mission, recommend, tables))
+                except RotorbaseError as exc:
+                    row["status"], row["message"] = "error", f"recommend: {exc}"
+            row["warnings"] = "; ".join(dict.fromkeys(seen + _messages(caught)))
+        else:
+            row["warnings"] = "; ".join(seen)
     return pd.DataFrame(rows)
+
+
+def _size_batch(size_many, missions):
+    """``size_many`` on the batch; if the batch as a whole fails, mission by mission."""
+    if not missions:
+        return [], {}
+    try:
+        return size_many(missions, errors="coerce")
+    except RotorbaseError:
+        results, failures = [], {}
+        for k, m in enumerate(missions):
+            try:
+                r, f = size_many([m], errors="coerce")
+            except RotorbaseError as exc:
+                r, f = [None], {0: exc}
+            results.append(r[0])
+            if f:
+                failures[k] = f[0]
+        return results, failures
+
+
+def _messages(caught) -> list[str]:
+    return list(dict.fromkeys(str(w.message) for w in caught))
 
 
 def _scalar(v) -> bool:
     return v is None or isinstance(v, (int, float, str, bool, np.integer, np.floating))
 
 
-def _recommend_columns(mission, sizing_result, options: dict, tables) -> dict:
-    from rotorbase.sizing.recommend import recommend_builds
+def _recommend_columns(mission, options: dict, tables) -> dict:
+    """The top builds of one mission as flat columns ``build<i>_<quantity>``."""
+    from rotorbase.sizing.recommend.core import recommend as recommend_builds
 
     top = int(options.get("top", 3))
-    result = recommend_builds(mission, tables=tables, top=top, objective=options.get("objective", "mass"), sizing=sizing_result)
-    out = {"feasible_builds": int(result.feasible_count)}
-    builds = result.builds_records()
+    rec = recommend_builds(mission, tables, top=top, objective=options.get("objective", "mass"))
+    out = {"feasible_builds": int(rec.result.feasible_count)}
+    builds = rec.builds
     for i in range(top):
         b = builds[i] if i < len(builds) else None
         pre = f"build{i + 1}_"
         out[pre + "motor"] = f"{b['motor']['vendor']} {b['motor']['model']}" if b else None
         out[pre + "propeller"] = f"{b['propeller']['vendor']} {b['propeller']['model']}" if b else None
         out[pre + "esc"] = f"{b['esc']['vendor']} {b['esc']['model']}" if b else None
-        out[pre + "battery"] = (
-            f"{b['battery']['packs']} x {b['battery']['vendor']} {b['battery']['model']}" if b else None
-        )
+        if b:
+            bat = b["battery"]
+            out[pre + "battery"] = f"{bat['packs']} x {bat['vendor']} {bat['model']} ({bat['series']}S{bat['parallel']}P)"
+        else:
+            out[pre + "battery"] = None
         out[pre + "gtow_kg"] = b["gtow_kg"] if b else math.nan
         out[pre + "hover_time_min"] = b["hover_time_min"] if b else math.nan
+        out[pre + "thrust_to_weight"] = b["thrust_to_weight"] if b else math.nan
+        out[pre + "cost_usd"] = (math.nan if b["cost_usd"] is None else b["cost_usd"]) if b else math.nan
     return out
 
 
@@ -283,8 +393,14 @@ def _partial_dir(out: Path) -> Path:
 def _done_chunks(partial: Path, fingerprint: str) -> dict[int, Path]:
     meta = partial / "SWEEP.json"
     if not meta.exists():
+        # chunks without the file naming their sweep cannot be trusted: start over
+        for f in partial.glob("chunk-*.parquet"):
+            f.unlink()
         return {}
-    info = json.loads(meta.read_text())
+    try:
+        info = json.loads(meta.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise MissionError(f"cannot read {meta} ({exc}); delete {partial} or run with --restart to start over") from None
     if info.get("fingerprint") != fingerprint:
         raise MissionError(
             f"{partial} holds partial results of a different sweep (its inputs changed); "
@@ -312,7 +428,10 @@ def run_sweep(sweep: Sweep, out, *, scheduler: str | None = None, restart: bool 
     fp = sweep.fingerprint()
     done = _done_chunks(partial, fp)
     partial.mkdir(parents=True, exist_ok=True)
-    (partial / "SWEEP.json").write_text(json.dumps({"fingerprint": fp, "source": sweep.source, "missions": sweep.size}))
+    meta = partial / "SWEEP.json"
+    tmp = partial / f".SWEEP.json.{os.getpid()}.tmp"
+    tmp.write_text(json.dumps({"fingerprint": fp, "source": sweep.source, "missions": sweep.size}), encoding="utf-8")
+    os.replace(tmp, meta)  # atomic: a run killed here leaves the old file or the new one
     tasks = sweep.tasks()
     todo = [(i, t) for i, t in enumerate(tasks) if i not in done]
     bar = _bar(progress, total=sweep.size, initial=sum(len(tasks[i]) for i in done))
@@ -332,20 +451,38 @@ def run_sweep(sweep: Sweep, out, *, scheduler: str | None = None, restart: bool 
     finally:
         if bar is not None:
             bar.close()
-    parts = [pd.read_parquet(f) for f in sorted(partial.glob("chunk-*.parquet"))]
-    result = pd.concat(parts, ignore_index=True).sort_values("mission_id", kind="stable").reset_index(drop=True)
+    result = _assemble(sorted(partial.glob("chunk-*.parquet")), sweep)
     out.parent.mkdir(parents=True, exist_ok=True)
     _atomic_parquet(result, out)
     shutil.rmtree(partial)
     return result
 
 
+def _assemble(files: list[Path], sweep: Sweep) -> pd.DataFrame:
+    """The chunk tables as one, one row per mission in mission order, columns in a fixed order."""
+    parts = [pd.read_parquet(f) for f in files]
+    parts = [df for df in parts if len(df)]
+    result = pd.concat(parts, ignore_index=True).sort_values("mission_id", kind="stable").reset_index(drop=True)
+    if len(result) != sweep.size or not (result["mission_id"].to_numpy() == np.arange(sweep.size)).all():
+        raise MissionError(f"the partial results of {sweep.source} are incomplete or damaged; rerun with --restart")
+    lead = ["mission_id", *(label for label, _f in input_columns(sweep.variables).values()), "status", "message", "warnings"]
+    builds = [c for c in result.columns if c.startswith("build") or c == "feasible_builds"]
+    rest = [c for c in result.columns if c not in lead and c not in builds]
+    result = result[lead + rest + builds]
+    if "feasible_builds" in result.columns:  # missing (not NaN) where a mission was not sized
+        result["feasible_builds"] = result["feasible_builds"].astype("Int64")
+    return result
+
+
 def _bar(progress: bool, total: int, initial: int):
     if not progress:
         return None
+    import sys
+
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, unit="mission", desc="sweep", mininterval=0.5, file=None)
+    # delay: no bar at all for a sweep that finishes within a second
+    return tqdm(total=total, initial=initial, unit="mission", desc="sweep", mininterval=0.5, delay=1.0, file=sys.stderr)
 
 
 def _run_dask(todo, sweep: Sweep, tables, scheduler: str, finished) -> None:
@@ -359,16 +496,19 @@ def _run_dask(todo, sweep: Sweep, tables, scheduler: str, finished) -> None:
     cluster = None
     if scheduler == "local" or scheduler.startswith("local:"):
         n = scheduler.partition(":")[2]
-        if n and not n.isdigit():
-            raise RotorbaseError(f"--scheduler {scheduler!r}: write local or local:N with N a number of workers")
+        if n and (not n.isdigit() or int(n) < 1):
+            raise RotorbaseError(f"--scheduler {scheduler!r}: write local or local:N with N >= 1 worker processes")
         workers = int(n) if n else (os.cpu_count() or 1)
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
     else:
         try:
             client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise RotorbaseError(f"cannot reach the dask scheduler at {scheduler!r} ({exc}); start one or use --scheduler local") from None
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise RotorbaseError(
+                f"cannot reach the dask scheduler at {scheduler!r} ({exc}); start one (dask scheduler) and point "
+                "--scheduler at its address (tcp://host:8786), or use --scheduler local"
+            ) from None
     try:
         shared = client.scatter(tables, broadcast=True) if tables is not None else None
         futures = {}
@@ -376,7 +516,17 @@ def _run_dask(todo, sweep: Sweep, tables, scheduler: str, finished) -> None:
             fut = client.submit(run_chunk, t, sweep.base, sweep.base_source, sweep.recommend, shared, pure=False)
             futures[fut] = i
         for fut in as_completed(futures):
-            finished(futures[fut], fut.result())
+            try:
+                df = fut.result()
+            except RotorbaseError:
+                raise
+            except Exception as exc:  # e.g. a worker without rotorbase installed, or one that died
+                raise RotorbaseError(
+                    f"chunk {futures[fut]} of {sweep.source} failed on a dask worker ({type(exc).__name__}: {exc}); "
+                    "the workers need rotorbase installed (the same version as here). Finished chunks are kept: "
+                    "rerun the same command to resume"
+                ) from None
+            finished(futures[fut], df)
     finally:
         client.close()
         if cluster is not None:

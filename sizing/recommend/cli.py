@@ -61,10 +61,10 @@ def recommend(mission, top, objective, catalog_dir, no_bundled, fmt, plot_path, 
     tables = {k: cat.table(k) for k in ("motor", "propeller", "esc", "battery", "prop_performance")}
     bar = None
 
-    def progress(n):
+    def progress(n, total=None):
         nonlocal bar
         if bar is None:
-            bar = tqdm(total=None, unit=" builds", unit_scale=True, desc="searching", disable=no_progress, leave=False)
+            bar = tqdm(total=total, unit=" builds", unit_scale=True, desc="searching", disable=no_progress, leave=False, mininterval=0.5)
         bar.update(n)
 
     try:

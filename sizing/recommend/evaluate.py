@@ -241,6 +241,11 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
     ``tip_mach`` [-], ``charge_drawn`` [C], ``usable_charge`` [C], ``cost`` [USD, NaN when
     unknown], and ``margins`` (dict limit -> relative margin, NaN when not checkable).
     """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return _evaluate(parts, req, im, ip, ie, ib, esc_override)
+
+
+def _evaluate(parts, req, im, ip, ie, ib, esc_override):
     im, ip, ie, ib = np.broadcast_arrays(*(np.asarray(x, dtype=np.intp) for x in (im, ip, ie, ib)))
     n = req.rotor_count
     bat = parts.battery

@@ -33,24 +33,27 @@ FALLBACK_SPREAD = 0.5
 KIND_COLUMNS = {"motor": "motor", "propeller": "propeller", "esc": "esc", "battery": "battery"}
 
 
+def _norm(text) -> pd.Series:
+    return pd.Series(text, dtype="string").fillna("").str.lower().str.replace(r"[^0-9a-z]", "", regex=True)
+
+
 def find_part(rec: Recommendation, name: str):
-    """(kind, row index) of the part whose model is ``name`` (case-insensitive)."""
-    wanted = name.strip().lower()
-    hits, near = [], []
+    """(kind, row index) of the part whose model is ``name`` (case, spaces and punctuation ignored)."""
+    wanted = _norm([name]).iloc[0]
+    exact, near = [], []
     for kind in ("motor", "propeller", "esc", "battery"):
-        models = rec.tables[kind]["model"].astype(str)
-        low = models.str.lower()
-        hits += [(kind, int(i)) for i in np.flatnonzero((low == wanted).to_numpy())]
-        near += [(kind, m) for m in models[low.str.contains(wanted, regex=False).to_numpy()]]
-    if len(hits) == 1:
-        return hits[0]
-    if len(hits) > 1:
-        return hits[0]
+        t = rec.tables[kind]
+        key = _norm(t["model"].astype(str))
+        full = _norm((t["vendor"].astype(str) + " " + t["model"].astype(str)))
+        exact += [(kind, int(i)) for i in np.flatnonzero(((key == wanted) | (full == wanted)).to_numpy(dtype=bool))]
+        near += [(kind, int(i)) for i in np.flatnonzero(full.str.contains(wanted, regex=False).to_numpy(dtype=bool))]
+    if exact:
+        return exact[0]
     if len(near) == 1:
-        kind, model = near[0]
-        return kind, int(np.flatnonzero(rec.tables[kind]["model"].astype(str).to_numpy() == model)[0])
-    hint = f"; did you mean: {', '.join(sorted({m for _, m in near})[:8])}" if near else "; list the parts with 'rotorbase catalog list KIND'"
-    raise UnknownPartError(f"--explain {name!r}: no motor, propeller, ESC or battery model has that name{hint}")
+        return near[0]
+    names = sorted({f"{rec.tables[k].iloc[i]['model']}" for k, i in near})
+    hint = f"; it matches several: {', '.join(names[:10])}" if near else "; list the parts with 'rotorbase catalog list KIND'"
+    raise UnknownPartError(f"--explain {name!r}: no motor, propeller, ESC or battery model is named so{hint}")
 
 
 def explain_part(rec: Recommendation, name: str) -> dict:
@@ -83,18 +86,19 @@ def explain_part(rec: Recommendation, name: str) -> dict:
         ib = cfgs[d] if kind == "battery" else d
         met = evaluate(parts, req, im, ip, ie, ib)
         mg = met["margins"]
-        worst = np.full(flat.size, np.inf)
+        shortfall = np.zeros(flat.size)
+        ok = np.ones(flat.size, dtype=bool)
         for n in LIMIT_NAMES:
             m = mg[n]
             fails[n] += int(np.sum(m < 0))
             if np.any(np.isfinite(m)):
                 best[n] = max(best[n], float(np.nanmax(np.where(np.isfinite(m), m, -np.inf))))
-            worst = np.fmin(worst, m)
-        ok = worst >= 0
+            shortfall += np.where(m < 0, m, 0.0)
+            ok &= ~(m < 0)
         feasible_n += int(ok.sum())
-        j = int(np.argmax(worst))
-        if worst[j] > closest_score:
-            closest_score = float(worst[j])
+        j = int(np.argmax(shortfall))  # the build that misses its limits by the least in total
+        if shortfall[j] > closest_score:
+            closest_score = float(shortfall[j])
             closest = (int(im[j]), int(ip[j]), int(ie[j]), int(ib[j]), {n: float(mg[n][j]) for n in LIMIT_NAMES})
         if ok.any():
             g = np.where(ok, met["gtow"], np.inf)
@@ -110,12 +114,17 @@ def explain_part(rec: Recommendation, name: str) -> dict:
             + ("it is in the list." if listed else "the listed builds beat it on the objective, or the diversity rule keeps it out.")
         )
     else:
-        failing = [(n, fails[n], best[n]) for n in LIMIT_NAMES if fails[n]]
-        failing.sort(key=lambda t: -t[1])
         desc = dict(LIMITS)
-        lines.append("Limits its combinations fail (how many; best margin reached, negative = short by):")
-        for n, k, bm in failing:
-            lines.append(f"  {n:17s} {k:>10,}  at best {100 * bm:+.0f} %   ({desc[n]})")
+        blocking = [n for n in LIMIT_NAMES if fails[n] == total]
+        if blocking:
+            lines.append("Fails in every combination (at best short by):")
+            for n in blocking:
+                lines.append(f"  {n:17s} {100 * best[n]:+.0f} %   ({desc[n]})")
+        others = sorted((n for n in LIMIT_NAMES if 0 < fails[n] < total), key=lambda n: -fails[n])
+        if others:
+            lines.append("Fails in some combinations (how many of them):")
+            for n in others:
+                lines.append(f"  {n:17s} {fails[n]:>10,}   ({desc[n]})")
         if closest is not None:
             cim, cip, cie, cib, cm = closest
             bad = ", ".join(f"{n} {100 * v:+.0f} %" for n, v in cm.items() if v < 0)

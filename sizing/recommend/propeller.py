@@ -191,20 +191,21 @@ def _measured_tables(props: pd.DataFrame, performance: pd.DataFrame | None, spee
     logw = np.log(perf["rotational_speed"].to_numpy(dtype=float))
     starts = np.searchsorted(rows, np.arange(n), side="left")
     ends = np.searchsorted(rows, np.arange(n), side="right")
-    has = ends > starts
-    key_sorted = rows * 1000.0 + (logw - logw.min()) / (np.ptp(logw) + 1.0) * 999.0
+    pidx = np.flatnonzero(ends > starts)
+    s0, e0 = starts[pidx][:, None], ends[pidx][:, None]
+    # One sorted key per (propeller, log speed): row + fraction in [0, 1), so a single
+    # searchsorted finds every grid speed's bracket within its own propeller's rows.
+    lo_w, span_w = logw.min(), np.ptp(logw) + 1.0
+    key = rows + (logw - lo_w) / span_w
     lg = np.log(speeds)
-    q = np.arange(n)[:, None] * 1000.0 + (lg[None, :] - logw.min()) / (np.ptp(logw) + 1.0) * 999.0
-    hi = np.searchsorted(key_sorted, q, side="left")
-    hi = np.clip(hi, starts[:, None], np.maximum(ends[:, None] - 1, starts[:, None]))
-    lo = np.clip(hi - 1, starts[:, None], None)
+    q = pidx[:, None] + np.clip((lg[None, :] - lo_w) / span_w, 0.0, 0.999999)
+    hi = np.clip(np.searchsorted(key, q, side="left"), s0, e0 - 1)
+    lo = np.maximum(hi - 1, s0)
     ctv, cpv = perf["ct"].to_numpy(dtype=float), perf["cp"].to_numpy(dtype=float)
     span = logw[hi] - logw[lo]
-    f = np.where(span > 0, (np.clip(lg[None, :], logw[lo], logw[hi]) - logw[lo]) / np.where(span > 0, span, 1), 0.0)
-    ct_i = ctv[lo] + f * (ctv[hi] - ctv[lo])
-    cp_i = cpv[lo] + f * (cpv[hi] - cpv[lo])
-    ct[has] = ct_i[has]
-    cp[has] = cp_i[has]
+    f = np.where(span > 0, (np.clip(lg[None, :], logw[lo], logw[hi]) - logw[lo]) / np.where(span > 0, span, 1.0), 0.0)
+    ct[pidx] = ctv[lo] + f * (ctv[hi] - ctv[lo])
+    cp[pidx] = cpv[lo] + f * (cpv[hi] - cpv[lo])
     return ct, cp
 
 

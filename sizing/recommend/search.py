@@ -264,7 +264,10 @@ def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_mot
     n_e, n_b = parts.esc["mass"].size, parts.battery["mass"].size
     total = parts.motor["kv"].size * parts.prop["diameter"].size * n_e * n_b
     rejected = {n: 0 for n in LIMIT_NAMES}
-    im, ip, reason = prune_pairs(parts, req)
+    if progress is not None:
+        progress(0, total=total)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        im, ip, reason = prune_pairs(parts, req)
     for k in np.unique(reason[reason >= 0]):
         rejected[LIMIT_NAMES[k]] += int((reason == k).sum()) * n_e * n_b
     if progress is not None:
@@ -388,6 +391,8 @@ def brute_force(parts: Parts, req: Requirements, *, objective="mass", top=10, pe
     n_m, n_p, n_e, n_b = parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size
     total = n_m * n_p * n_e * n_b
     rejected = {n: 0 for n in LIMIT_NAMES}
+    if progress is not None:
+        progress(0, total=total)
     acc = _Accumulator()
     cloud = {"gtow": [], "hover_time": []}
     found = 0

@@ -59,10 +59,26 @@ class BoomPlugin(VendorPlugin):
         raise ZeroDivisionError("the plugin fell over")
 
 
+class HangPlugin(VendorPlugin):
+    name = "hang"
+    version = "0.1"
+    description = "test plugin that never returns (or dies) on *.hang files"
+    kinds = ("motor",)
+    patterns = ("*.hang",)
+
+    def read(self, path, *, vendor=None):
+        import os
+        import time
+
+        if path.read_text().startswith("die"):
+            os._exit(3)
+        time.sleep(600)
+
+
 def install() -> None:
     """Make the registry see exactly these two plugins."""
     registry._cache = {
         p.name: registry.PluginInfo(p.name, p, "rotorbase-tests", "0", f"tests:{type(p).__name__}")
-        for p in (FakePlugin(), BoomPlugin())
+        for p in (FakePlugin(), BoomPlugin(), HangPlugin())
     }
     registry._skipped[:] = [("broken", "broken-dist", "ImportError: no module named broken")]

@@ -105,9 +105,11 @@ def test_usage_errors_exit_2(run, args):
     assert r.exit_code == 2, r.output
 
 
-def test_wrong_unit_is_exit_1(run):
+def test_wrong_unit_is_a_usage_error_naming_the_option(run):
     r = run("catalog", "list", "motor", "--mass", "1A:2A")
-    assert r.exit_code == 1 and "cannot be converted" in r.stderr
+    assert r.exit_code == 2 and "--mass" in r.stderr and "cannot be converted" in r.stderr
+    r = run("catalog", "list", "motor", "--max-mass", "heavy")
+    assert r.exit_code == 2 and "--max-mass" in r.stderr
 
 
 def test_show_all_fields_with_units_and_provenance(loaded):
@@ -145,7 +147,7 @@ def test_plugins_command_lists_plugins_and_skipped(run):
     assert r.exit_code == 0 and "fake" in r.stdout and "*.boom" in r.stdout
     assert "broken (broken-dist): ImportError" in r.stdout
     d = json.loads(run("plugins", "--json").stdout)
-    assert {p["name"] for p in d["plugins"]} == {"fake", "boom"} and d["skipped"][0]["name"] == "broken"
+    assert {p["name"] for p in d["plugins"]} == {"fake", "boom", "hang"} and d["skipped"][0]["name"] == "broken"
 
 
 def _all_commands():

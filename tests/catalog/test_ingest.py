@@ -3,11 +3,14 @@ issues and provenance, the report."""
 
 from __future__ import annotations
 
+import sys
+import time
+
 import pytest
 
 import _rotorbase_fake_plugin as fakeplug
 from rotorbase.catalog import Catalog
-from rotorbase.errors import CatalogError, PluginError
+from rotorbase.errors import CatalogError, PluginError, PluginWarning
 
 
 def _cat(tmp_path) -> Catalog:
@@ -16,7 +19,8 @@ def _cat(tmp_path) -> Catalog:
 
 def test_failing_plugin_is_reported_and_others_go_on(tmp_path, fake_plugins, motor_file):
     bad = fakeplug.write(tmp_path / "src" / "x.boom", "whatever")
-    rep = _cat(tmp_path).ingest([bad, motor_file])
+    with pytest.warns(PluginWarning, match="plugin boom 0.1 could not read"):
+        rep = _cat(tmp_path).ingest([bad, motor_file])
     failed, ok = rep.files
     assert failed.status == "failed" and "plugin boom 0.1 could not read x.boom" in failed.error
     assert "ZeroDivisionError: the plugin fell over" in failed.error
@@ -87,3 +91,26 @@ def test_nothing_to_ingest_writes_no_snapshot(tmp_path, fake_plugins):
     d.mkdir()
     rep = _cat(tmp_path).ingest([d])
     assert rep.files == [] and rep.snapshot is None
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="the test plugin is faked through fork")
+def test_hanging_or_dying_plugin_is_isolated_by_timeout(tmp_path, fake_plugins, motor_file):
+    hang = fakeplug.write(tmp_path / "src" / "a.hang", "sleep")
+    die = fakeplug.write(tmp_path / "src" / "b.hang", "die")
+    t = time.perf_counter()
+    with pytest.warns(PluginWarning):
+        rep = _cat(tmp_path).ingest([hang, die, motor_file], timeout=2.0)
+    assert time.perf_counter() - t < 60  # 2 s timeout, generous for a loaded machine
+    h, d, ok = rep.files
+    assert h.status == "failed" and "did not finish within 2 s" in h.error
+    assert d.status == "failed" and "process died (exit code 3)" in d.error
+    assert ok.status == "ingested" and ok.accepted == 3 and len(_cat(tmp_path).table("motor")) == 3
+
+
+def test_isolated_read_returns_the_same_rows(tmp_path, fake_plugins, motor_file):
+    a = _cat(tmp_path)
+    a.ingest([motor_file], timeout=60)
+    b = Catalog.open(tmp_path / "other", include_bundled=False)
+    b.ingest([motor_file])
+    cols = ["vendor", "model", "kv", "mass", "source_row"]
+    assert a.table("motor")[cols].equals(b.table("motor")[cols])

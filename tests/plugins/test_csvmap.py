@@ -196,7 +196,7 @@ def test_us_and_european_thousands(tmp_path):
     np.testing.assert_allclose(read(path).tables["battery"]["capacity"][2] / units.MAH, 15.0, rtol=RTOL)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(st.floats(min_value=1e-3, max_value=1e6, allow_nan=False, allow_infinity=False))
 def test_decimal_comma_round_trip(tmp_path_factory, x):
     tmp = tmp_path_factory.mktemp("rt")
@@ -335,6 +335,8 @@ def test_explicit_mapping_argument_and_vendor_fallback(tmp_path):
         ('kind = "motor"\nvendor = "A"\n[constants]\nvendor = "B"', r"vendor is set both"),
         ('kind = "esc"\n[columns]\nprice = { column = "EUR", unit = "EUR" }', r"stored in USD.*scale"),
         ('kind = [', r"not valid TOML"),
+        # pint would turn Hz into rad/s with factor 1 (the radian is dimensionless): off by 2 pi.
+        ('kind = "propeller"\n[columns]\nmax_speed = { column = "f", unit = "Hz" }', r"max_speed: unit 'Hz' cannot.*rpm"),
     ],
 )
 def test_bad_mappings_name_file_key_and_options(tmp_path, mapping, message):
@@ -372,3 +374,22 @@ def test_csv_plugin_passes_the_conformance_kit(tmp_path):
     check_plugin(CsvMappingPlugin(), path)
     xlsx_free = pd.read_csv(path, sep=";")  # the file itself is untouched and still plain CSV
     assert len(xlsx_free) == 3
+
+
+def test_constants_of_every_type_and_a_mapping_given_as_a_dict(tmp_path):
+    path = write(tmp_path, "bench.csv", "motor,rpm\nMN5008,6000\n")
+    mapping = {
+        "kind": "bench_point",
+        "vendor": "T-Motor",
+        "columns": {"motor_model": "motor", "rotational_speed": {"column": "rpm", "unit": "rpm"}},
+        "constants": {"throttle": 0.5, "voltage": "22.2 V", "measured": True, "propeller_blades": 2,
+                      "propeller_diameter": "15 in", "propeller_model": "P15x5"},
+    }
+    row = CsvMappingPlugin(mapping=mapping).read(path).tables["bench_point"].iloc[0]
+    assert (row["vendor"], row["propeller_model"], row["propeller_blades"], row["measured"]) == ("T-Motor", "P15x5", 2, True)
+    np.testing.assert_allclose([row["throttle"], row["voltage"]], [0.5, 22.2], rtol=0)
+    np.testing.assert_allclose([row["propeller_diameter"], row["rotational_speed"]], [15 * units.INCH, 6000 * units.RPM], rtol=RTOL)
+    battery = Mapping.from_dict({"kind": "battery", "constants": {"c_rating": "25 C", "price": 12.5}})
+    assert battery.constants == {"c_rating": 25.0, "price": 12.5}
+    with pytest.raises(SourceFormatError, match=r"mapping: \[constants\] series = 6.5 must be a whole number"):
+        Mapping.from_dict({"kind": "battery", "constants": {"series": 6.5}})

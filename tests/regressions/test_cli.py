@@ -96,3 +96,16 @@ def test_fit_unknown_law_and_bad_role(catalog_dir):
     assert r.exit_code == 1 and "unknown law(s) nope" in r.output
     r = run("regress", "fit", "--law", "esc_mass", "--role", "esc_mass", "--catalog", str(catalog_dir))
     assert r.exit_code == 2 and "ROLE=LAW" in r.output
+
+
+def test_show_fitted_json_and_exclusions(tmp_path):
+    path = _fitted(tmp_path)
+    r = run("regress", "show", str(path))
+    assert r.exit_code == 0 and "fitted" in r.output and "made by rotorbase" in r.stderr
+    assert "catalog: motor 200 rows" in r.stderr
+    r = run("regress", "show", str(path), "--json")
+    rows = json.loads(r.stdout)
+    mm = next(row for row in rows if row["role"] == "motor_mass")
+    assert mm["n"] == 200 and mm["origin"] == "fitted" and "slope" in mm["95% CI"]
+    r = run("regress", "show", str(path), "--exclusions", "--csv")
+    assert r.exit_code == 0 and r.stdout.startswith("law,column,reason,rows")

@@ -123,6 +123,13 @@ def test_per_group_recovers_each_line(lf):
     # a fitted set builds 12S from two 6S packs, as the printed one does
     ls = fit_lawset({"battery": df}, [lf.laws["battery_mass"]], FitOptions(bootstrap=0)).lawset
     np.testing.assert_allclose(ls.battery_mass(10000 * u.MAH, 12), 2 * ls.battery_mass(10000 * u.MAH, 6), rtol=1e-12)
+    # outside the fitted capacities for 3S and for 12S (= 2 x 6S): one warning naming both
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        ls.battery_mass(np.array([50000, 50000]) * u.MAH, np.array([3, 12]))
+    ex = [w for w in rec if issubclass(w.category, ExtrapolationWarning)]
+    assert len(ex) == 1
+    assert "series = 3" in str(ex[0].message) and "series = 6" in str(ex[0].message)
 
 
 @pytest.mark.parametrize("method", ["huber", "ransac"])
@@ -282,3 +289,17 @@ def test_robust_linear_law_with_multiplicative_scatter_keeps_large_parts(lf, met
     assert hi > 0.95 * 1000 * 3600  # the largest packs are still in the fit's domain [J]
     # slope SE with 10 % scatter ~ 0.5 %: rtol 3 %
     np.testing.assert_allclose(res.law.coef()["slope"], 6.5, rtol=3e-2)
+
+
+def test_two_feature_power_law_pack_resistance(lf):
+    # R = 16.797 C^-1.009 S (cells in series add up); noise 2 %, n = 600 over S = 1..12:
+    # SE of the series exponent ~ 0.02 / (0.75 sqrt(600)) = 1e-3: atol 0.01
+    rng = np.random.default_rng(14)
+    c = rng.uniform(500, 20000, N)
+    s = rng.choice([1, 3, 4, 6, 12], N)
+    df = pd.DataFrame({"capacity": c * u.MAH, "series": s, "chemistry": "LiPo", "internal_resistance": 16.797 * c**-1.009 * s * _noise(rng, N)})
+    res = fit_law(lf.laws["battery_resistance_cs"], df, FitOptions(bootstrap=50))
+    co = res.law.coef()
+    np.testing.assert_allclose([co["exponent_0"], co["exponent_1"]], [-1.009, 1.0], atol=0.01)
+    ls = fit_lawset({"battery": df}, [lf.laws["battery_resistance_cs"]], FitOptions(bootstrap=0)).lawset
+    np.testing.assert_allclose(ls.battery_resistance(10000 * u.MAH, 12), 16.797 * 10000**-1.009 * 12, rtol=2e-2)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -124,3 +123,29 @@ def test_result_frames(base):
     assert len(base.segments_frame()) == 1
     with pytest.raises(Exception):
         base.gtow = 1.0  # type: ignore[misc]
+
+
+def test_climb_costs_energy(base, laws):
+    data = {k: v for k, v in QUAD.items() if k != "flight_time"}
+    m = Mission.from_dict(dict(data, profile=[{"kind": "climb", "rate": "3 m/s", "duration": "2 min"},
+                                               {"kind": "hover", "duration": "10 min"}]))
+    r = size(m, laws)
+    assert r.flight_time == pytest.approx(720)
+    climb, hover = r.segments
+    assert climb["shaft_power_W"] > hover["shaft_power_W"]
+    assert r.battery_capacity > base.battery_capacity
+
+
+def test_laws_json_resolves_next_to_the_mission(tmp_path):
+    p = tmp_path / "m.toml"
+    p.write_text('laws = "fitted.json"\npayload_mass = "1 kg"\nflight_time = "5 min"\n[propeller]\ndiameter = "10 in"\n')
+    assert Mission.from_toml(p).laws == str(tmp_path / "fitted.json")
+
+
+def test_c_rating_can_set_the_capacity(base, laws):
+    c_used = base.battery_max_current / (base.battery_capacity / 3600.0)  # C-rate the base design needs
+    r = size(quad(battery={"c_rating": 0.8 * c_used}), laws)
+    assert r.capacity_rule.startswith("current")
+    # the pack is just big enough for the max current at that C-rating
+    assert r.battery_current_limit == pytest.approx(r.battery_max_current, rel=1e-8)
+    assert r.battery_capacity > base.battery_capacity

@@ -1,0 +1,96 @@
+"""Build evaluation: the fast paths against the bracketed motor model, closure, monotonicity."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from rotorbase.sizing import motor as mm
+from rotorbase.sizing.recommend import evaluate as E
+
+
+def _all_builds(parts, n=4000, seed=0):
+    rng = np.random.default_rng(seed)
+    sizes = (parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size)
+    return [rng.integers(0, s, n) for s in sizes]
+
+
+def test_full_throttle_fast_path_matches_bracketed_solve(small):
+    parts, req, _ = small
+    im, ip, ie, ib = _all_builds(parts, 500)
+    v, rb, re = parts.battery["voltage"][ib], parts.battery["resistance"][ib], parts.esc["resistance"][ie]
+    w, i, t, p = E._full_throttle(parts, req, im, ip, v, rb, re)
+    # Reference: bisection on torque balance with the bus sag written as a series
+    # resistance; the payload current is fixed at P_aux / V_oc as in the fast path.
+    i_aux = req.auxiliary_power / v
+    cp = lambda w_: parts.table.coefficients(ip, w_)[1]  # noqa: E731
+    ref = mm.operating_point(
+        v - rb * i_aux, parts.motor["kv"][im], parts.motor["rm"][im], parts.motor["i0"][im], parts.prop["diameter"][ip], cp,
+        series_resistance=re + req.rotor_count * rb, no_load_voltage=parts.motor["w_ref"][im] / parts.motor["kv"][im],
+    )
+    # 4 fixed-point refreshes of CP and I0 converge to ~1e-6 of the speed (CP varies slowly).
+    assert_allclose(w, ref["rotational_speed"], rtol=1e-5)
+    assert_allclose(i, ref["motor_current"], rtol=1e-4)
+
+
+def test_hover_fast_path_matches_hover_point(small):
+    parts, req, _ = small
+    im, ip, ie, ib = _all_builds(parts, 500, seed=1)
+    thrust = np.full(im.size, 20.0)
+    w, i, v, p = E._hover(parts, req, im, ip, thrust, parts.esc["resistance"][ie])
+    ct = lambda w_: parts.table.coefficients(ip, w_)[0]  # noqa: E731
+    cp = lambda w_: parts.table.coefficients(ip, w_)[1]  # noqa: E731
+    ref = mm.hover_point(thrust, parts.motor["kv"][im], parts.motor["rm"][im], parts.motor["i0"][im], parts.prop["diameter"][ip], ct, cp,
+                         no_load_voltage=parts.motor["w_ref"][im] / parts.motor["kv"][im], density=req.density)
+    # Each refresh of CT(omega) shrinks the error by ~(d ln CT / d ln omega) / 2 ~ 0.05;
+    # three refreshes from the 3,000 rpm start leave < 1e-4 (far below model accuracy).
+    assert_allclose(w, ref["rotational_speed"], rtol=1e-4)
+    assert_allclose(i, ref["motor_current"], rtol=3e-4)
+
+
+def test_gtow_closes_the_mass_balance(small):
+    parts, req, _ = small
+    im, ip, ie, ib = _all_builds(parts, 100, seed=2)
+    m = E.evaluate(parts, req, im, ip, ie, ib)["gtow"]
+    parts_mass = req.fixed_mass + req.rotor_count * (parts.motor["mass"][im] + parts.prop["mass"][ip] + parts.esc["mass"][ie]) + parts.battery["mass"][ib]
+    assert_allclose(m, parts_mass + (req.structure_fraction + req.wire_fraction) * m, rtol=1e-12)
+
+
+def test_hover_time_is_usable_charge_over_battery_current(small):
+    parts, req, _ = small
+    im, ip, ie, ib = _all_builds(parts, 300, seed=3)
+    met = E.evaluate(parts, req, im, ip, ie, ib)
+    ok = met["hover_time"] > 0
+    v_oc, r_b = parts.battery["voltage"][ib][ok], parts.battery["resistance"][ib][ok]
+    i_bat = met["usable_charge"][ok] / met["hover_time"][ok]
+    # Power balance at the bus: (V_oc - R_b I) I = hover power (all rotors + payload).
+    assert_allclose((v_oc - r_b * i_bat) * i_bat, met["hover_power"][ok], rtol=1e-9)
+
+
+@settings(max_examples=25, deadline=None)
+@given(dm=st.floats(0.0, 0.5), dr=st.floats(0.0, 0.05), seed=st.integers(0, 100))
+def test_heavier_or_lossier_esc_never_helps_the_pruned_limits(small, dm, dr, seed):
+    """The level-2 bound of the search relies on these monotonicities."""
+    parts, req, _ = small
+    im, ip, ie, ib = _all_builds(parts, 300, seed=seed)
+    esc = {k: v[ie] for k, v in parts.esc.items()}
+    worse = dict(esc, mass=esc["mass"] + dm, resistance=esc["resistance"] + dr)
+    a = E.evaluate(parts, req, im, ip, ie, ib, esc_override=esc)
+    b = E.evaluate(parts, req, im, ip, ie, ib, esc_override=worse)
+    for name in ("thrust_to_weight", "hover_throttle", "endurance"):
+        assert np.all(b["margins"][name] <= a["margins"][name] + 1e-12), name
+    assert np.all(b["hover_time"] <= a["hover_time"] + 1e-9)
+    assert np.all(b["gtow"] >= a["gtow"])
+
+
+def test_margins_mark_failures_consistently(small):
+    parts, req, _ = small
+    im, ip, ie, ib = _all_builds(parts, 4000, seed=4)
+    met = E.evaluate(parts, req, im, ip, ie, ib)
+    ok = E.feasible(met["margins"])
+    first = E.first_failure(met["margins"])
+    assert np.array_equal(ok, first < 0)
+    # T/W margin is exactly the reported thrust-to-weight against the load factor.
+    assert_allclose(met["margins"]["thrust_to_weight"], met["thrust_to_weight"] / req.load_factor - 1)

@@ -1,0 +1,89 @@
+"""Tests of the airfoil section models (exact where the model is closed-form)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from rotorbase.errors import RotorbaseError
+from rotorbase.sizing.airfoil import (CALIBRATED, LinearAirfoil, LowReynoldsAirfoil, airfoil_by_name,
+                                      prandtl_glauert)
+
+
+def test_linear_airfoil_is_linear_with_constant_drag():
+    a = LinearAirfoil(cl_alpha=5.0, alpha0=-0.05, cd0=0.02)
+    alpha = np.linspace(-0.3, 0.3, 7)
+    cl, cd = a(alpha, np.full(7, 5e4), 0.0)
+    assert_allclose(cl, 5.0 * (alpha + 0.05), rtol=1e-15)
+    assert_allclose(cd, 0.02)
+
+
+def test_linear_airfoil_stall_clipping_and_broadcast():
+    a = LinearAirfoil(cl_max=1.2, cl_min=-0.6)
+    cl, cd = a(np.array([[-1.0], [0.1], [1.0]]), np.array([1e4, 1e5]), 0.1)
+    assert cl.shape == cd.shape == (3, 2)
+    assert_allclose(cl[:, 0], [-0.6, 0.2 * np.pi, 1.2])
+
+
+def test_prandtl_glauert_and_limit():
+    assert_allclose(prandtl_glauert(0.6), 1.25, rtol=1e-15)  # 1/sqrt(1 - 0.36) = 1.25 exactly
+    assert_allclose(prandtl_glauert(0.95), prandtl_glauert(0.7))  # frozen above the limit
+
+
+@pytest.mark.parametrize("foil", [LowReynoldsAirfoil(), CALIBRATED])
+def test_low_re_model_is_continuous_over_the_full_circle(foil):
+    # The bracketed BEM root needs a continuous residual: no jump larger than what the
+    # steepest slope (lift slope ~2 pi, flat-plate cd90) gives over one grid step.
+    alpha = np.linspace(-np.pi, np.pi, 20001)
+    cl, cd = foil(alpha, 5e4, 0.2)
+    step = alpha[1] - alpha[0]
+    assert np.max(np.abs(np.diff(cl))) < 12 * step
+    assert np.max(np.abs(np.diff(cd))) < 12 * step
+    assert np.all(cd > 0)
+
+
+def test_low_re_model_attached_flow_and_post_stall_limits():
+    # A narrow stall blend (0.5 deg) makes the tanh weight 1 to ~1e-10 at alpha0, whose
+    # distance to the stall angles is > 6 deg: then the attached model holds exactly.
+    f = LowReynoldsAirfoil(stall_width=np.deg2rad(0.5))
+    re = 1e5
+    # small angles: linear with the stated slope, zero lift at alpha0
+    cl0, _ = f(f.alpha0, re, 0.0)
+    assert abs(cl0) < 1e-8
+    d = 1e-4
+    slope = (f(f.alpha0 + d, re, 0.0)[0] - f(f.alpha0 - d, re, 0.0)[0]) / (2 * d)
+    assert_allclose(slope, f.lift_slope, rtol=1e-6)
+    # 90 deg: flat plate, no lift, drag cd90 + cd_min
+    cl90, cd90 = f(np.pi / 2, re, 0.0)
+    assert abs(cl90) < 1e-12
+    assert_allclose(cd90, f.cd90 + f.cd_min, rtol=1e-12)
+    # cl_max caps the attached lift; 6 blend widths past the stall angle only the flat
+    # plate is left (tanh(6) = 1 - 1.2e-5)
+    x_stall = f.cl_max / f.lift_slope
+    below = f.alpha0 + x_stall - 6 * f.stall_width
+    above = f.alpha0 + x_stall + 6 * f.stall_width
+    assert_allclose(f(below, re, 0.0)[0], f.lift_slope * (below - f.alpha0), rtol=1e-4)
+    assert_allclose(f(above, re, 0.0)[0], f.cd90 * np.sin(above) * np.cos(above), rtol=1e-4)
+    assert f(np.linspace(0, 0.6, 601), re, 0.0)[0].max() <= f.cl_max
+
+
+def test_low_re_drag_follows_laminar_scaling():
+    f = LowReynoldsAirfoil(drag_re_exponent=0.5)
+    assert_allclose(f.cd_min_at(4e4) / f.cd_min_at(1.6e5), 2.0, rtol=1e-12)  # Re^-0.5
+    _, cd_lo = f(0.05, 3e4, 0.0)
+    _, cd_hi = f(0.05, 3e5, 0.0)
+    assert cd_lo > cd_hi
+
+
+def test_low_re_reynolds_floor_keeps_values_finite():
+    cl, cd = CALIBRATED(np.array([0.1, 0.1]), np.array([0.0, 1.0]), 0.0)
+    assert np.all(np.isfinite(cl)) and np.all(np.isfinite(cd))
+    assert_allclose(cl[0], cl[1])
+
+
+def test_airfoil_by_name():
+    assert isinstance(airfoil_by_name("linear"), LinearAirfoil)
+    assert airfoil_by_name("calibrated") is CALIBRATED
+    with pytest.raises(RotorbaseError, match="linear, calibrated"):
+        airfoil_by_name("naca0012")
