@@ -27,12 +27,12 @@ import numpy as np
 import pandas as pd
 
 from rotorbase.catalog.schema import PART_KINDS
-from rotorbase.errors import LawError
+from rotorbase.errors import LawError, RotorbaseError
 from rotorbase.regressions import builtin_laws, load_lawset
 from rotorbase.regressions.data import prepare
 from rotorbase.regressions.fit import FitOptions, fit_law
-from rotorbase.regressions.laws import unit_factor
 from rotorbase.regressions.plots import plot_fit
+from rotorbase.regressions.report import coef_text, domain_text
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -64,7 +64,11 @@ def read_source(root: Path, entries) -> tuple[dict[str, pd.DataFrame], list[str]
         if not path.exists():
             notes.append(f"{rel}: missing, skipped")
             continue
-        res = registry.get(plugin).read(path)
+        try:
+            res = registry.get(plugin).read(path)
+        except RotorbaseError as exc:  # a plugin that is missing or cannot read the file
+            notes.append(f"{rel}: not read ({exc})")
+            continue
         # how packs were built from single cells changes what the battery fits mean
         notes += [f"{rel}: {n}" for n in res.notes if "packs built from single cells" in n]
         for kind, df in res.tables.items():
@@ -84,20 +88,6 @@ def bundled_tables() -> tuple[dict[str, pd.DataFrame], list[str]]:
 
     out = {k: bundled.table(k) for k in PART_KINDS if k in bundled.kinds()}
     return out, [f"bundled {k}: {len(v)} valid rows" for k, v in out.items()]
-
-
-def _coef_text(coef: dict) -> str:
-    return ", ".join(f"{k} {v:.4g}" for k, v in coef.items())
-
-
-def _domain_text(law, group=None) -> str:
-    dom = law.domain_of(group)
-    parts = []
-    for j, f in enumerate(law.features):
-        if f in dom:
-            fac = unit_factor(law.feature_units[j])
-            parts.append(f"{dom[f][0] / fac:.4g}-{dom[f][1] / fac:.4g} {law.feature_units[j]}")
-    return "; ".join(parts)
 
 
 def printed_spread(law_printed, df: pd.DataFrame) -> tuple[int, float, float]:
@@ -195,8 +185,8 @@ def main(argv=None) -> int:
             st = printed.stats_dict()
             for g in printed.groups:
                 r2 = st.get("r2_printed") if g is None else st.get("groups", {}).get(str(g), {}).get("r2_printed")
-                summary.append(f"| {lname} | **paper** | {'' if g is None else g} | | {_coef_text(printed.coef(g))} | {r2} | {printed.spread} | {_domain_text(printed, g)} | |")
-                md.append(f"| paper (Vu et al. 2019) | printed | {'' if g is None else g} | | {_coef_text(printed.coef(g))} | | | {r2 if r2 is not None else ''} | | | {_domain_text(printed, g)} |")
+                summary.append(f"| {lname} | **paper** | {'' if g is None else g} | | {coef_text(printed.coef(g))} | {r2} | {printed.spread} | {domain_text(printed, g)} | |")
+                md.append(f"| paper (Vu et al. 2019) | printed | {'' if g is None else g} | | {coef_text(printed.coef(g))} | | | {r2 if r2 is not None else ''} | | | {domain_text(printed, g)} |")
         for label, tables in sources.items():
             df = tables.get(law.kind)
             if df is None or df.empty:
@@ -223,15 +213,15 @@ def main(argv=None) -> int:
                     for gf in res.groups:
                         summary.append(
                             f"| {lname} | {label} | {'' if gf.group is None else gf.group} | {gf.stats['n']} | "
-                            f"{_coef_text(gf.coefficients)} | {gf.stats['r2']:.3f} | {gf.stats['spread']:.2f} | "
-                            f"{_domain_text(fl, gf.group)} | {'' if args.no_plots else f'[png]({png.name})'} |"
+                            f"{coef_text(gf.coefficients)} | {gf.stats['r2']:.3f} | {gf.stats['spread']:.2f} | "
+                            f"{domain_text(fl, gf.group)} | {'' if args.no_plots else f'[png]({png.name})'} |"
                         )
                 for gf in res.groups:
                     st = gf.stats
                     ci = "; ".join(f"{k} {lo:.3g}..{hi:.3g}" for k, (lo, hi) in st.get("ci", {}).items())
                     md.append(
-                        f"| {label} | {mode} | {'' if gf.group is None else gf.group} | {st['n']} | {_coef_text(gf.coefficients)} | {ci} | "
-                        f"{st['r2_fit']:.3f} | {st['r2']:.3f} | {st['spread']:.3f} | {st['n_outliers']} | {_domain_text(fl, gf.group)} |"
+                        f"| {label} | {mode} | {'' if gf.group is None else gf.group} | {st['n']} | {coef_text(gf.coefficients)} | {ci} | "
+                        f"{st['r2_fit']:.3f} | {st['r2']:.3f} | {st['spread']:.3f} | {st['n_outliers']} | {domain_text(fl, gf.group)} |"
                     )
                 if mode == "Huber" and not args.no_plots:
                     plot_fit(res, png, reference=printed, title=f"{lname} on {label} (Huber)")

@@ -160,57 +160,64 @@ def family_table(err: pd.DataFrame) -> str:
 
 # --------------------------------------------------------------------------- calibration
 
-#: Airfoil constants fitted by --calibrate, in log space where they are scales.
-AIRFOIL_FREE = ("lift_slope", "alpha0", "lift_re_exponent", "cl_max", "cd_min", "drag_bucket")
+#: Airfoil constants fitted by --calibrate, with the step that scales each for the search.
+AIRFOIL_FREE = {
+    "lift_slope": 0.5, "alpha0": 0.02, "alpha0_re_exponent": 0.1, "cl_max": 0.2, "cd_min": 0.005, "drag_bucket": 0.02, "stall_width": 0.03,
+    "lift_re_exponent": 0.05, "cl_max_re_exponent": 0.05, "drag_re_exponent": 0.1, "cl_design": 0.2, "cd90": 0.3,
+}
 
 
 def _objective(err_ct, err_cp):
-    # Robust: mean of log-ratio squared errors, capped so that a few stalled points do
-    # not dominate; the targets are the medians, but a smooth objective fits better.
+    """What the calibration minimises: the issue's target, the larger of the two median
+    absolute errors, plus a smooth term (mean absolute log error, capped at 0.5 so that
+    a few stalled micro-props do not dominate) that keeps Nelder-Mead moving."""
     e = np.concatenate([np.log1p(err_ct / 100), np.log1p(err_cp / 100)])
-    return float(np.mean(np.minimum(np.abs(e), 0.5)))
+    worst = max(np.median(np.abs(err_ct)), np.median(np.abs(err_cp))) / 100
+    return float(worst + 0.3 * np.mean(np.minimum(np.abs(e), 0.5)))
 
 
-def calibrate_airfoil(props, start: af.LowReynoldsAirfoil):
+def calibrate_airfoil(props, start: af.LowReynoldsAirfoil, max_iter=600):
+    """Nelder-Mead on the global airfoil constants over the measured points of ``props``."""
     from scipy.optimize import minimize
 
     ct_m, cp_m = measured(props)
-    names = AIRFOIL_FREE
+    names = list(AIRFOIL_FREE)
     x0 = np.array([getattr(start, n) for n in names], dtype=float)
+    step = np.array([AIRFOIL_FREE[n] for n in names])
 
-    def make(v):
-        return replace(start, **dict(zip(names, map(float, v))))
+    def make(z):
+        return replace(start, **{n: float(v) for n, v in zip(names, x0 + z * step)})
 
-    def obj(v):
-        a = make(v)
-        if a.lift_slope <= 0 or a.cl_max <= 0.2 or a.cd_min <= 0 or a.drag_bucket < 0:
+    def obj(z):
+        a = make(z)
+        if (a.lift_slope <= 0 or a.cl_max <= 0.3 or a.cd_min <= 0 or a.drag_bucket < 0 or a.stall_width <= 0.005
+                or a.cd90 < 0.5):
             return 1e3
-        try:
-            ct, cp, _ = predict(props, a)
-        except Exception:
-            return 1e3
+        ct, cp, _ = predict(props, a)
         return _objective(100 * (ct - ct_m) / ct_m, 100 * (cp - cp_m) / cp_m)
 
-    res = minimize(obj, x0, method="Nelder-Mead", options={"maxiter": 1500, "xatol": 1e-4, "fatol": 1e-7})
+    res = minimize(obj, np.zeros(len(names)), method="Nelder-Mead",
+                   options={"maxiter": max_iter, "xatol": 1e-3, "fatol": 1e-7, "adaptive": True})
     return make(res.x), res
 
 
-def calibrate_generic(props, airfoil, start: dict):
+def calibrate_generic(props, airfoil, blade: str):
+    """Global pitch and chord factors of generic_rotor(blade=...) on ``props``."""
     from scipy.optimize import minimize
 
     ct_m, cp_m = measured(props)
-    names = ("pitch_factor", "chord_factor")
+
+    def opts(v):
+        return {"blade": blade, "twist_rule": "scale", "pitch_factor": float(v[0]), "chord_factor": float(v[1])}
 
     def obj(v):
         if np.any(np.asarray(v) <= 0.2):
             return 1e3
-        opts = dict(start, **dict(zip(names, map(float, v))))
-        ct, cp, _ = predict(props, airfoil, generic=True, generic_options=opts)
+        ct, cp, _ = predict(props, airfoil, generic=True, generic_options=opts(v))
         return _objective(100 * (ct - ct_m) / ct_m, 100 * (cp - cp_m) / cp_m)
 
-    res = minimize(obj, np.array([start.get(n, 1.0) for n in names]), method="Nelder-Mead",
-                   options={"xatol": 1e-4, "fatol": 1e-8})
-    return dict(start, **dict(zip(names, map(float, res.x)))), res
+    res = minimize(obj, np.array([1.0, 1.0]), method="Nelder-Mead", options={"xatol": 1e-4, "fatol": 1e-8})
+    return opts(res.x), res
 
 
 # --------------------------------------------------------------------------- plot
@@ -253,6 +260,7 @@ def main(argv=None):
     ap.add_argument("--data", type=Path, default=None, help="shared reference data folder")
     ap.add_argument("--plot", type=Path, default=None, help="write the predicted-vs-measured PNG here")
     ap.add_argument("--calibrate", action="store_true", help="re-fit the global constants (fit half / check half)")
+    ap.add_argument("--generic-fit", action="store_true", help="re-fit only the generic-rotor factors")
     args = ap.parse_args(argv)
     data = args.data or default_data_dir()
     if data is None:
@@ -266,21 +274,30 @@ def main(argv=None):
 
     airfoil = af.calibrated_airfoil()
     generic_opts = dict(bemt.GENERIC_CALIBRATED)
+    paper_opts = {"blade": "paper", "twist_rule": "scale", "pitch_factor": 1.0, "chord_factor": 1.0}
     if args.calibrate:
         t0 = time.perf_counter()
         airfoil, res = calibrate_airfoil(fit, airfoil)
         print(f"airfoil calibration ({time.perf_counter() - t0:.0f} s, {res.nfev} evaluations, objective {res.fun:.5f}):")
         print("  " + ", ".join(f"{n}={getattr(airfoil, n)!r}" for n in AIRFOIL_FREE))
-        generic_opts, res = calibrate_generic(fit, airfoil, generic_opts)
-        print(f"generic-rotor calibration: {generic_opts} (objective {res.fun:.5f})")
+    for blade in bemt.BLADES if args.calibrate or args.generic_fit else ():
+        o, res = calibrate_generic(fit, airfoil, blade)
+        print(f"generic-rotor calibration, blade {blade!r}: {o} (objective {res.fun:.5f})")
+        if blade == "paper":
+            paper_opts = o
+        else:
+            generic_opts = o
 
     rows = []
     results = {}
     for label, subset in (("fit half", fit), ("check half", check), ("all", props)):
         for kind, kw in (("geometry, calibrated airfoil", {}),
-                         ("geometry, linear airfoil", {"airfoil_override": af.LinearAirfoil()}),
-                         ("generic (eqs 10-11, scaled twist)", {"generic": True, "generic_options": {}}),
-                         ("generic, calibrated", {"generic": True, "generic_options": generic_opts})):
+                         ("geometry, linear airfoil (2 pi, cd0 0.01)", {"airfoil_override": af.LinearAirfoil()}),
+                         ("generic: eqs 10-11, twist scaled to pitch", {"generic": True, "generic_options": {}}),
+                         ("generic: eqs 10-11, fitted pitch/chord factors",
+                          {"generic": True, "generic_options": paper_opts}),
+                         ("generic, calibrated (GENERIC_CALIBRATED)",
+                          {"generic": True, "generic_options": generic_opts})):
             a = kw.pop("airfoil_override", airfoil)
             ct, cp, perf = predict(subset, a, **kw)
             e = errors(subset, ct, cp)
@@ -298,9 +315,9 @@ def main(argv=None):
     print("\nPer family, measured geometry with the calibrated airfoil:\n")
     print(family_table(e_all))
     print("\nPer family, generic rotor (D, P, B only), calibrated:\n")
-    print(family_table(results[("all", "generic, calibrated")]))
+    print(family_table(results[("all", "generic, calibrated (GENERIC_CALIBRATED)")]))
     if args.plot:
-        plot(e_all, results[("all", "generic, calibrated")], args.plot)
+        plot(e_all, results[("all", "generic, calibrated (GENERIC_CALIBRATED)")], args.plot)
         print(f"\nplot written to {args.plot}")
     return 0
 

@@ -252,8 +252,8 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
     prov = {"source_file": path.name, "source_sha256": fr.source_sha256, "plugin": plug.name,
             "plugin_version": str(plug.version), "ingested_at": now}
     try:
-        rejected_by_kind: dict[str, list[pa.Table]] = {}
-        reasons_by_kind: dict[str, list[pd.DataFrame]] = {}
+        # Rejected rows are written chunk by chunk; only their tallies stay in memory.
+        tallies: dict[str, _Tally] = {}
         for kind, df in (result.tables or {}).items():
             if kind not in S.KINDS:
                 fr.notes.append(f"plugin {plug.name} returned a table of unknown kind {kind!r}; ignored (a plugin bug)")
@@ -273,8 +273,8 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
                     kr.accepted += len(acc)
                 if len(v.rejected):
                     kr.rejected += len(v.rejected_rows)
-                    reasons_by_kind.setdefault(kind, []).append(v.rejected)
-                    rejected_by_kind.setdefault(kind, []).append(_rejected_table(v.rejected, v.rejected_rows, prov))
+                    tallies.setdefault(kind, _Tally()).add(v.rejected)
+                    writer.write_rejected(kind, _rejected_table(v.rejected, v.rejected_rows, prov))
             for n in validator.column_notes:
                 fr.notes.append(n)
                 warnings.warn(f"{path.name} ({plug.name} plugin): {n}", PluginWarning, stacklevel=4)
@@ -288,15 +288,13 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
             kr = fr.kinds.setdefault(kind, KindReport(kind)) if kind in S.KINDS else None
             if kr is not None:
                 kr.rejected += part["source_row"].nunique()
-            reasons_by_kind.setdefault(kind, []).append(part)
-            rejected_by_kind.setdefault(kind, []).append(_rejected_table(part, None, prov))
-        for kind, tables in rejected_by_kind.items():
-            writer.write_rejected(kind, pa.concat_tables(tables))
-        for kind, frames in reasons_by_kind.items():
+            tallies.setdefault(kind, _Tally()).add(part)
+            writer.write_rejected(kind, _rejected_table(part, None, prov))
+        for kind, tally in tallies.items():
             if kind in fr.kinds:
-                fr.kinds[kind].reasons = _top_reasons(pd.concat(frames, ignore_index=True))
+                fr.kinds[kind].reasons = tally.top()
             else:
-                fr.notes.append(f"{sum(len(f) for f in frames)} problem(s) the plugin reported without a kind are kept with the rejected rows")
+                fr.notes.append(f"{tally.failures} problem(s) the plugin reported without a kind are kept with the rejected rows")
     except OSError:  # the catalog's disk failed: abort the whole ingest, nothing is swapped in
         raise
     except Exception as exc:  # never a traceback, never a half-staged source
@@ -390,12 +388,26 @@ def _rejected_table(reasons: pd.DataFrame, rows: pd.DataFrame | None, prov: dict
     return pa.Table.from_arrays(list(cols.values()), schema=REJECTED_SCHEMA)
 
 
-def _top_reasons(frame: pd.DataFrame) -> list[Reason]:
-    g = frame.groupby(["rule", "column"], sort=False)
-    counts = g["source_row"].nunique().sort_values(ascending=False, kind="stable")
-    out = []
-    for (rule, column), n in counts.head(TOP_REASONS).items():
-        ex = g.get_group((rule, column)).iloc[0]
-        val = "" if pd.isna(ex["value"]) else f" = {ex['value']}"
-        out.append(Reason(str(rule), str(column), int(n), f"{ex['source_row']}: {column}{val}: {ex['message']}"))
-    return out
+class _Tally:
+    """Counts of rejected rows per (rule, column) across chunks, with a first example."""
+
+    def __init__(self):
+        self.rows: dict[tuple[str, str], int] = {}
+        self.example: dict[tuple[str, str], str] = {}
+        self.failures = 0
+
+    def add(self, frame: pd.DataFrame) -> None:
+        self.failures += len(frame)
+        g = frame.groupby(["rule", "column"], sort=False)
+        firsts = g.head(1).set_index(["rule", "column"])
+        for key, n in g["source_row"].nunique().items():
+            key = (str(key[0]), str(key[1]))
+            self.rows[key] = self.rows.get(key, 0) + int(n)
+            if key not in self.example:
+                ex = firsts.loc[key]
+                val = "" if pd.isna(ex["value"]) else f" = {ex['value']}"
+                self.example[key] = f"{ex['source_row']}: {key[1]}{val}: {ex['message']}"
+
+    def top(self, n: int = TOP_REASONS) -> list[Reason]:
+        ranked = sorted(self.rows.items(), key=lambda kv: -kv[1])[:n]  # stable: first seen wins ties
+        return [Reason(rule, column, rows, self.example[(rule, column)]) for (rule, column), rows in ranked]

@@ -122,14 +122,66 @@ def is_pseudo_part(names: pd.Series) -> pd.Series:
     return low.isin(PSEUDO_PARTS) | low.str.contains("dummy", regex=False)
 
 
-def blank_zero(values: pd.Series) -> pd.Series:
-    """Float values with 0 (and negative placeholders) read as unknown (NaN).
+_NOT_GIVEN = ("", "nan", "na", "n/a", "none", "null", "-")
 
-    DriveCalc and MotoCalc store 0 for a field nobody filled in; reading it as a real
-    0 would make the engine reject a part for a physics reason it does not have.
+
+def to_number(values: pd.Series, *, column: str, source_row: pd.Series, kind: str, issues: list,
+              zero_is_blank: bool = False) -> pd.Series:
+    """Numbers of a source column; text that is not a number becomes a RowIssue.
+
+    Parameters
+    ----------
+    values : pandas.Series
+        The column as read (numbers, or text such as "12.5" or "12,5").
+    column : str
+        The source's column name, for the issue report.
+    source_row : pandas.Series of str
+        Row locators, aligned with ``values``.
+    kind : str
+        Catalog kind the rows are meant for.
+    issues : list
+        RowIssues are appended here, one per unreadable value (the value is left empty).
+    zero_is_blank : bool
+        Read 0 and negative placeholders as unknown (see :func:`zero_blank_reader`).
+
+    Returns
+    -------
+    pandas.Series of float
     """
-    x = pd.to_numeric(values, errors="coerce").astype("float64")
-    return x.where(x > 0)
+    if pd.api.types.is_bool_dtype(values) or not pd.api.types.is_numeric_dtype(values):
+        text = values.astype("str").str.strip()
+        text = text.where(~text.str.fullmatch(r"[-+]?\d+,\d+", na=False), text.str.replace(",", ".", regex=False))
+        x = pd.to_numeric(text, errors="coerce").astype("float64")
+        given = text.notna() & ~text.str.lower().isin(_NOT_GIVEN)
+        bad = (given & x.isna()).to_numpy()
+        if bad.any():
+            from .base import RowIssue
+
+            src = pd.Series(source_row).astype("str").to_numpy()
+            for i in np.flatnonzero(bad):  # only the unreadable values, for the report
+                issues.append(RowIssue(src[i], column, values.iloc[i], "parse",
+                                       f"{column} = {values.iloc[i]!r} is not a number; the value is left empty", kind))
+    else:
+        x = values.astype("float64")
+    return x.where(x > 0) if zero_is_blank else x
+
+
+def zero_blank_reader(df: pd.DataFrame, *, table: str, source_row: pd.Series, kind: str, issues: list):
+    """``num(column)``: a column of a simulator database as numbers, 0 read as unknown.
+
+    DriveCalc and MotoCalc store 0 (or a negative placeholder) for a field nobody
+    filled in; reading it as a real 0 would make the engine reject a part for a
+    physics reason it does not have. Text that is not a number becomes a RowIssue
+    naming ``table.column`` (:func:`to_number`).
+    """
+
+    def num(column: str) -> pd.Series:
+        if column not in df.columns:
+            return pd.Series(np.nan, index=df.index)
+        return to_number(df[column], column=f"{table}.{column}" if table else column, source_row=source_row, kind=kind,
+                         issues=issues, zero_is_blank=True)
+
+    return num
 
 
 def unique_models(model: pd.Series, *suffixes: pd.Series) -> pd.Series:
@@ -153,7 +205,7 @@ def unique_models(model: pd.Series, *suffixes: pd.Series) -> pd.Series:
 def fmt_number(values: pd.Series, unit: str = "") -> pd.Series:
     """Numbers as short text for model names and notes ("2380 rpm/V")."""
     x = pd.to_numeric(values, errors="coerce")
-    text = x.map(lambda v: f"{v:g}" if np.isfinite(v) else "?")
+    text = x.map(lambda v: f"{v:g}" if np.isfinite(v) else "?").astype("str")
     return text + (f" {unit}" if unit else "")
 
 

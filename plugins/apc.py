@@ -321,6 +321,8 @@ def _is_product_header(text: str) -> bool:
 def csv_line_numbers(df: pd.DataFrame, first_line: int = 2) -> np.ndarray:
     """First text line of each record of a CSV read by pandas, counting the line
     breaks inside quoted fields (APC descriptions span several lines)."""
+    if len(df) == 0:
+        return np.empty(0, dtype=np.int64)
     breaks = np.zeros(len(df), dtype=np.int64)
     for c in df.columns:  # a loop over columns, vectorised over rows
         col = df[c]
@@ -368,11 +370,15 @@ class ApcPlugin(VendorPlugin):
         first = text.split("\n", 1)[0]
         sep = ";" if first.count(";") >= first.count(",") else ","
         try:
-            df = pd.read_csv(io.StringIO(text), sep=sep, dtype="str", keep_default_na=False, na_values=[""])
+            df = pd.read_csv(io.StringIO(text), sep=sep, dtype="str", keep_default_na=False, na_values=[""],
+                             skip_blank_lines=False)
         except (pd.errors.ParserError, ValueError) as exc:
             raise SourceFormatError(f"{p.name}: not a readable APC product-list CSV ({exc})") from None
         df.columns = [str(c).strip() for c in df.columns]
-        loc = pd.Series(np.char.add("line ", csv_line_numbers(df).astype(str)))
+        lines = csv_line_numbers(df)
+        filled = ~df.isna().all(axis=1).to_numpy()  # blank lines are not records
+        df = df.loc[filled].reset_index(drop=True)
+        loc = pd.Series(np.char.add("line ", lines[filled].astype(str)), dtype="str")
         props, issues, notes = product_list_rows(df, loc, source_ref=f"APC product list {p.name}", vendor=vendor)
         return ReadResult(tables={"propeller": props}, issues=issues, notes=notes)
 

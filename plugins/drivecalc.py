@@ -60,7 +60,7 @@ from rotorbase import units as u
 from rotorbase.errors import SourceFormatError
 
 from . import _packs
-from ._util import blank_zero, brand_of, decode, fmt_number, is_pseudo_part, unique_models
+from ._util import brand_of, decode, fmt_number, is_pseudo_part, unique_models, zero_blank_reader
 from .base import ReadResult, RowIssue, VendorPlugin
 
 VENDOR = "DriveCalc"
@@ -167,26 +167,28 @@ class DriveCalcPlugin(VendorPlugin):
     def _motors(self, m, mdata, ref, vendor, out):
         name = m["Name"].astype("str").str.strip().fillna("")
         rem = m["Rem"].astype("str").str.strip().fillna("")
-        kv = blank_zero(m["kV"])
+        loc = "Motors myid=" + m["myid"].astype("str")
+        num = zero_blank_reader(m, table="Motors", source_row=loc, kind="motor", issues=out.issues)
+        kv = num("kV")
         poles = _poles(name).fillna(_poles(rem))
         table = pd.DataFrame(
             {
                 "vendor": vendor or brand_of(name, VENDOR),
                 "model": unique_models(name, fmt_number(kv, "rpm/V")),
                 "kv": kv * u.KV_RPM_PER_V,
-                "mass": blank_zero(m["Weight"]) * u.GRAM,
-                "winding_resistance": blank_zero(m["Rm"]),
-                "max_current": blank_zero(m["Imax"]),
-                "stator_diameter": blank_zero(m["StatDia"]) * u.MM,
-                "stator_height": blank_zero(m["StatH"]) * u.MM,
+                "mass": num("Weight") * u.GRAM,
+                "winding_resistance": num("Rm"),
+                "max_current": num("Imax"),
+                "stator_diameter": num("StatDia") * u.MM,
+                "stator_height": num("StatH") * u.MM,
                 "poles": poles.astype("Int64"),
                 "source_ref": ref + " Motors" + _rem(m),
-                "source_row": "Motors myid=" + m["myid"].astype("str"),
+                "source_row": loc,
             }
         )
         if mdata is not None:
-            nl = mdata.loc[(mdata["IsNoLoad"] == 1) & (mdata["I"] > 0) & (mdata["U"] > 0),
-                           ["motor_id", "U", "I", "myid"]]
+            md = mdata.assign(**{c: pd.to_numeric(mdata[c], errors="coerce") for c in ("IsNoLoad", "I", "U")})
+            nl = md.loc[(md["IsNoLoad"] == 1) & (md["I"] > 0) & (md["U"] > 0), ["motor_id", "U", "I", "myid"]]
             first = nl.sort_values(["motor_id", "U", "myid"], kind="stable").drop_duplicates("motor_id")
             first = first.set_index("motor_id")
             table["no_load_current"] = m["myid"].map(first["I"]).to_numpy()
@@ -203,19 +205,21 @@ class DriveCalcPlugin(VendorPlugin):
     def _escs(self, e, ref, vendor, out):
         name = e["Name"].astype("str").str.strip().fillna("")
         pseudo = is_pseudo_part(name)
-        imax = blank_zero(e["Imax"])
+        loc = "ESC myid=" + e["myid"].astype("str")
+        num = zero_blank_reader(e, table="ESC", source_row=loc, kind="esc", issues=out.issues)
+        imax = num("Imax")
         table = pd.DataFrame(
             {
                 "vendor": vendor or brand_of(name, VENDOR),
                 "model": unique_models(name, fmt_number(imax, "A")),
                 "continuous_current": imax,
-                "burst_current": blank_zero(e["Ipeak"]),
-                "resistance": blank_zero(e["R"]) * u.MOHM,
-                "mass": blank_zero(e["Weight"]) * u.GRAM,
-                "min_cells": blank_zero(e["LiPomin"]).astype("Int64"),
-                "max_cells": blank_zero(e["LiPomax"]).astype("Int64"),
+                "burst_current": num("Ipeak"),
+                "resistance": num("R") * u.MOHM,
+                "mass": num("Weight") * u.GRAM,
+                "min_cells": num("LiPomin").astype("Int64"),
+                "max_cells": num("LiPomax").astype("Int64"),
                 "source_ref": ref + " ESC" + _rem(e),
-                "source_row": "ESC myid=" + e["myid"].astype("str"),
+                "source_row": loc,
             }
         )
         if pseudo.any():
@@ -225,21 +229,23 @@ class DriveCalcPlugin(VendorPlugin):
     def _batteries(self, b, ref, vendor, out):
         name = b["Name"].astype("str").str.strip().fillna("")
         pseudo = is_pseudo_part(name)
-        volt = blank_zero(b["Volt"])
-        cap_ah = blank_zero(b["Capacity"]) / 1000.0
+        loc = "Batteries myid=" + b["myid"].astype("str")
+        num = zero_blank_reader(b, table="Batteries", source_row=loc, kind="battery", issues=out.issues)
+        volt = num("Volt")
+        cap_ah = num("Capacity") / 1000.0
         cells = pd.DataFrame(
             {
                 "vendor": vendor or brand_of(name, VENDOR),
                 "model": unique_models(name, fmt_number(b["Capacity"], "mAh")),
                 "chemistry": _packs.cell_chemistry(name, volt),
                 "capacity": cap_ah * 1000.0 * u.MAH,
-                "mass": blank_zero(b["Weight"]) * u.GRAM,
-                "internal_resistance": blank_zero(b["Ri"]) * u.MOHM,
-                "c_rating": blank_zero(b["Imax"]) / cap_ah,
-                "c_rating_burst": blank_zero(b["Ipeak"]) / cap_ah,
+                "mass": num("Weight") * u.GRAM,
+                "internal_resistance": num("Ri") * u.MOHM,
+                "c_rating": num("Imax") / cap_ah,
+                "c_rating_burst": num("Ipeak") / cap_ah,
                 "cell_nominal_voltage": volt,
                 "source_ref": ref + " Batteries" + _rem(b) + " (pack built from the cell)",
-                "source_row": "Batteries myid=" + b["myid"].astype("str"),
+                "source_row": loc,
             }
         ).loc[~pseudo.to_numpy()]
         if pseudo.any():
@@ -250,9 +256,11 @@ class DriveCalcPlugin(VendorPlugin):
 
     def _props(self, pr, ref, vendor, out):
         name = pr["Name"].astype("str").str.strip().fillna("")
-        fields = _prop_fields(pr, vendor)
+        loc = "Props myid=" + pr["myid"].astype("str")
+        num = zero_blank_reader(pr, table="Props", source_row=loc, kind="propeller", issues=out.issues)
+        fields = _prop_fields(pr, vendor, num)
         model, blades, dia_in = fields["model"], fields["blade_count"], fields["diameter"] / u.INCH
-        max_rpm = blank_zero(pr["MaxRPM"])
+        max_rpm = num("MaxRPM")
         src_t = pr["srcThr"].astype("str").str.strip().fillna("")
         src_p = pr["srcPwr"].astype("str").str.strip().fillna("")
         props = pd.DataFrame(
@@ -266,12 +274,12 @@ class DriveCalcPlugin(VendorPlugin):
                 "max_speed": max_rpm * u.RPM,
                 "family": name,
                 "source_ref": ref + " Props",
-                "source_row": "Props myid=" + pr["myid"].astype("str"),
+                "source_row": loc,
             }
         )
 
         # Static performance from the fits, at J = 0, on a grid of tip speeds.
-        a, b, c, d = (pd.to_numeric(pr[k], errors="coerce").to_numpy(dtype="float64") for k in "abcd")
+        a, b, c, d = (num(k).to_numpy(dtype="float64") for k in "abcd")
         fitted = (a > 0) & (b > 0) & (c > 0) & (d > 0) & dia_in.notna().to_numpy()
         diam = (dia_in * u.INCH).to_numpy(dtype="float64")
         tips = np.asarray(TIP_SPEEDS)
@@ -282,8 +290,10 @@ class DriveCalcPlugin(VendorPlugin):
         over = keep & (rpm > lim)  # NaN limits compare False: no limit stated
         keep &= ~over
         i, j = np.nonzero(keep)
-        rho_t = air_density(pr["AltThr"].to_numpy(dtype="float64"), pr["TmpThr"].to_numpy(dtype="float64"))
-        rho_p = air_density(pr["AltPwr"].to_numpy(dtype="float64"), pr["TmpPwr"].to_numpy(dtype="float64"))
+        cond = {c: pd.to_numeric(pr[c], errors="coerce").to_numpy(dtype="float64")
+                for c in ("AltThr", "TmpThr", "AltPwr", "TmpPwr")}  # 0 m and 0 degC are real conditions
+        rho_t = air_density(cond["AltThr"], cond["TmpThr"])
+        rho_p = air_density(cond["AltPwr"], cond["TmpPwr"])
         k = rpm[i, j] / 1000.0
         thrust = a[i] * k ** b[i] * u.GRAM_FORCE  # [N]
         power = c[i] * k ** d[i]  # [W]
@@ -322,11 +332,12 @@ class DriveCalcPlugin(VendorPlugin):
     def _bench(self, md, motor_table, motors, props, ref, vendor, out):
         mid = motors["myid"].to_numpy()
         mpos = pd.Series(np.arange(len(mid)), index=mid)
+        mpos = mpos[~mpos.index.duplicated()]  # a repeated myid: the first row answers
         pos = md["motor_id"].map(mpos)
-        prop_id = md["prop_id"].fillna(0).astype("int64")
+        prop_id = pd.to_numeric(md["prop_id"], errors="coerce").fillna(0).astype("int64")
         ppos = (pd.Series(np.arange(len(props)), index=props["myid"].to_numpy()) if props is not None
                 else pd.Series(dtype="int64"))
-        pp = prop_id.map(ppos)
+        pp = prop_id.map(ppos[~ppos.index.duplicated()])
         orphan_prop = (prop_id > 0) & pp.isna()
         orphan_motor = pos.isna()
         bad = (orphan_prop | orphan_motor).to_numpy()
@@ -336,16 +347,19 @@ class DriveCalcPlugin(VendorPlugin):
                                        f"prop_id={pid} has no row in Props; the measured point is left out",
                                        "bench_point"))
         for s, m_id in zip(loc[orphan_motor], md["motor_id"][orphan_motor]):
-            out.issues.append(RowIssue(s, "motor_id", int(m_id), "reference",
+            out.issues.append(RowIssue(s, "motor_id", m_id, "reference",
                                        f"motor_id={m_id} has no row in Motors; the measured point is left out",
                                        "bench_point"))
         md = md.loc[~bad]
+        num = zero_blank_reader(md, table="MData", source_row=loc[~bad], kind="bench_point", issues=out.issues)
         pos = pos[~bad].astype("int64").to_numpy()
         pp = pp[~bad]
         has_prop = pp.notna().to_numpy()
         ppi = pp.fillna(0).astype("int64").to_numpy()
 
-        pf = _prop_fields(props, vendor) if props is not None else None
+        quiet = zero_blank_reader(props, table="Props", source_row=pd.Series("", index=props.index), kind="propeller",
+                                  issues=[]) if props is not None else None  # Props issues are reported once, above
+        pf = _prop_fields(props, vendor, quiet) if props is not None else None
 
         def prop_col(col):
             if pf is None:
@@ -364,10 +378,10 @@ class DriveCalcPlugin(VendorPlugin):
                 "propeller_pitch": prop_col("pitch"),
                 "propeller_blades": prop_col("blade_count"),
                 "kv": motor_table["kv"].to_numpy()[pos],
-                "voltage": blank_zero(md["U"]),
-                "rotational_speed": blank_zero(md["n"]) * u.RPM,
-                "current": blank_zero(md["I"]),
-                "no_load": (md["IsNoLoad"] == 1).to_numpy(),
+                "voltage": num("U"),
+                "rotational_speed": num("n") * u.RPM,
+                "current": num("I"),
+                "no_load": (pd.to_numeric(md["IsNoLoad"], errors="coerce") == 1).to_numpy(),
                 "measured": True,
                 "source_ref": ref + " MData (altitude " + alt + " m, " + temp + " degC)",
                 "source_row": loc[~bad],
@@ -387,10 +401,10 @@ class DriveCalcPlugin(VendorPlugin):
         return table
 
 
-def _prop_fields(props: pd.DataFrame, vendor) -> pd.DataFrame:
+def _prop_fields(props: pd.DataFrame, vendor, num) -> pd.DataFrame:
     name = props["Name"].astype("str").str.strip().fillna("")
-    dia_in = blank_zero(props["Dia"])
-    pitch_in = blank_zero(props["Pitch"])
+    dia_in = num("Dia")
+    pitch_in = num("Pitch")
     return pd.DataFrame(
         {
             "vendor": vendor or brand_of(name, VENDOR),

@@ -49,7 +49,7 @@ import pandas as pd
 from rotorbase import units as u
 from rotorbase.errors import SourceFormatError
 
-from ._util import fmt_number, head_text, read_text, unique_models
+from ._util import fmt_number, head_text, read_text, to_number, unique_models
 from .apc import csv_line_numbers, product_list_rows
 from .base import ReadResult, RowIssue, VendorPlugin
 
@@ -63,6 +63,8 @@ _BATTERY = ("Voltage_V", "Capacity_mAh")
 _PERF = ("J_adv-ratio", "Ct", "Cp")
 _APC_MR = ("Product Name", "Ct_static")
 _APC = ("Product Name", "Diameter (METERS)")
+_KIND = {"motors": "motor", "escs": "esc", "batteries": "battery", "performance": "prop_performance",
+         "apc": "propeller", "apc_mr": "propeller"}
 
 
 def table_of(header: str) -> str | None:
@@ -83,16 +85,22 @@ def table_of(header: str) -> str | None:
     return None
 
 
-def _num(df: pd.DataFrame, col: str) -> pd.Series:
-    if col not in df.columns:
-        return pd.Series(np.nan, index=df.index)
-    return pd.to_numeric(df[col].astype("str").str.strip().str.replace(",", ".", regex=False), errors="coerce")
+class _Table:
+    """One FAST-UAV table as read: its columns as numbers or text, and the issues found."""
 
+    def __init__(self, df: pd.DataFrame, loc: pd.Series, kind: str):
+        self.df, self.loc, self.kind = df, loc, kind
+        self.issues: list[RowIssue] = []
 
-def _text(df: pd.DataFrame, col: str) -> pd.Series:
-    if col not in df.columns:
-        return pd.Series("", index=df.index, dtype="str")
-    return df[col].astype("str").str.strip().fillna("")
+    def num(self, col: str) -> pd.Series:
+        if col not in self.df.columns:
+            return pd.Series(np.nan, index=self.df.index)
+        return to_number(self.df[col], column=col, source_row=self.loc, kind=self.kind, issues=self.issues)
+
+    def text(self, col: str) -> pd.Series:
+        if col not in self.df.columns:
+            return pd.Series("", index=self.df.index, dtype="str")
+        return self.df[col].astype("str").str.strip().fillna("")
 
 
 def lipo_cells(voltage: pd.Series) -> pd.Series:
@@ -129,66 +137,71 @@ class FastUavPlugin(VendorPlugin):
                 f"{header[:80]!r}. Give the file to the plugin for its format, e.g. --plugin csv with a mapping"
             )
         try:
-            df = pd.read_csv(io.StringIO(text), sep=";", dtype="str", keep_default_na=False, na_values=[""])
+            df = pd.read_csv(io.StringIO(text), sep=";", dtype="str", keep_default_na=False, na_values=[""],
+                             skip_blank_lines=False)
         except (pd.errors.ParserError, ValueError) as exc:
             raise SourceFormatError(f"{p.name}: not a readable ';'-separated CSV ({exc})") from None
         df.columns = [str(c).strip() for c in df.columns]
-        df = df.loc[~df.isna().all(axis=1)]
-        lines = csv_line_numbers(df.reset_index(drop=True)) if len(df) else np.empty(0, dtype=np.int64)
-        loc = pd.Series(np.char.add("line ", lines.astype(str)), index=df.index, dtype="str")
+        lines = csv_line_numbers(df)
+        filled = ~df.isna().all(axis=1).to_numpy()  # rows of empty fields (";;;;") are not records
+        df = df.loc[filled].reset_index(drop=True)
+        loc = pd.Series(np.char.add("line ", lines[filled].astype(str)), dtype="str")
         ref = f"FAST-UAV {p.name}"
-        return getattr(self, f"_{table}")(df, loc, ref, vendor)
+        t = _Table(df, loc, _KIND[table])
+        result = getattr(self, f"_{table}")(t, ref, vendor)
+        result.issues[:0] = t.issues
+        return result
 
     # ------------------------------------------------------------------ tables
 
-    def _motors(self, df, loc, ref, vendor):
-        volt = _num(df, "Voltage")
-        kv = _num(df, "Kv_rpm_v")
+    def _motors(self, t, ref, vendor):
+        volt = t.num("Voltage")
+        kv = t.num("Kv_rpm_v")
         out = pd.DataFrame(
             {
-                "vendor": vendor or _text(df, "TYPE"),
-                "model": unique_models(_text(df, "Model"), fmt_number(kv, "rpm/V"), fmt_number(volt, "V")),
+                "vendor": vendor or t.text("TYPE"),
+                "model": unique_models(t.text("Model"), fmt_number(kv, "rpm/V"), fmt_number(volt, "V")),
                 "kv": kv * u.KV_RPM_PER_V,
-                "mass": _num(df, "Mass_g") * u.GRAM,
-                "winding_resistance": _num(df, "R_ohm"),
-                "no_load_current": _num(df, "Io_A"),
-                "max_current": _num(df, "Imax_A"),
+                "mass": t.num("Mass_g") * u.GRAM,
+                "winding_resistance": t.num("R_ohm"),
+                "no_load_current": t.num("Io_A"),
+                "max_current": t.num("Imax_A"),
                 "max_voltage": volt,
                 "max_cells": lipo_cells(volt),
-                "poles": _num(df, "Pole_number").round().astype("Int64"),
+                "poles": t.num("Pole_number").round().astype("Int64"),
                 "source_ref": ref + ": vendor data (SizingLab estimate columns not used)",
-                "source_row": loc,
+                "source_row": t.loc,
             }
         )
         notes = ["vendor columns only: SizingLab's computed columns and the scaling-law estimates after "
                  "'Estim -->' (Mass_SL_g, Resistance_SL_ohm, Cf_SL_Nm) are model outputs and were not read"]
         return ReadResult(tables={"motor": out.reset_index(drop=True)}, notes=notes)
 
-    def _escs(self, df, loc, ref, vendor):
-        volt = _num(df, "V_max_V")
-        imax = _num(df, "I_max_A")
+    def _escs(self, t, ref, vendor):
+        volt = t.num("V_max_V")
+        imax = t.num("I_max_A")
         out = pd.DataFrame(
             {
-                "vendor": vendor or _text(df, "TYPE"),
-                "model": unique_models(_text(df, "Model"), fmt_number(imax, "A"), fmt_number(volt, "V")),
+                "vendor": vendor or t.text("TYPE"),
+                "model": unique_models(t.text("Model"), fmt_number(imax, "A"), fmt_number(volt, "V")),
                 "continuous_current": imax,
-                "mass": _num(df, "Mass_g") * u.GRAM,
+                "mass": t.num("Mass_g") * u.GRAM,
                 "max_voltage": volt,
                 "max_cells": lipo_cells(volt),
                 "source_ref": ref,
-                "source_row": loc,
+                "source_row": t.loc,
             }
         )
         notes = ["Power_max_W is I_max_A x V_max_V (derived), not read"]
         return ReadResult(tables={"esc": out.reset_index(drop=True)}, notes=notes)
 
-    def _batteries(self, df, loc, ref, vendor):
-        brand = _text(df, "TYPE") if "TYPE" in df.columns else _text(df, "Brand")
-        model = _text(df, "Model")
-        volt = _num(df, "Voltage_V")
-        cap = _num(df, "Capacity_mAh")
-        c_cont = _num(df, "Discharge_Rate_C")
-        series = pd.Series(np.round(volt.to_numpy(dtype="float64") / LIPO_NOMINAL), index=df.index).astype("Int64")
+    def _batteries(self, t, ref, vendor):
+        brand = t.text("TYPE") if "TYPE" in t.df.columns else t.text("Brand")
+        model = t.text("Model")
+        volt = t.num("Voltage_V")
+        cap = t.num("Capacity_mAh")
+        c_cont = t.num("Discharge_Rate_C")
+        series = pd.Series(np.round(volt.to_numpy(dtype="float64") / LIPO_NOMINAL), index=t.df.index).astype("Int64")
         par = pd.to_numeric(model.str.extract(r"(?i)(?:(?<=\dS)|(?<![0-9a-z]))(\d{1,2})P(?![a-z])", expand=False), errors="coerce")
         par = par.fillna(1).astype("Int64")
         generic = (model == "") | (model.str.lower() == brand.str.lower())
@@ -198,17 +211,17 @@ class FastUavPlugin(VendorPlugin):
         out = pd.DataFrame(
             {
                 "vendor": vendor or brand,
-                "model": unique_models(model, fmt_number(_num(df, "Weight_g"), "g")),
+                "model": unique_models(model, fmt_number(t.num("Weight_g"), "g")),
                 "chemistry": "LiPo",
                 "series": series,
                 "parallel": par,
                 "capacity": cap * u.MAH,
                 "c_rating": c_cont,
-                "c_rating_burst": _num(df, "Max_Burst_Discharge_Rate_C"),
-                "mass": _num(df, "Weight_g") * u.GRAM,
+                "c_rating_burst": t.num("Max_Burst_Discharge_Rate_C"),
+                "mass": t.num("Weight_g") * u.GRAM,
                 "cell_nominal_voltage": volt / series.astype("float64"),
                 "source_ref": ref,
-                "source_row": loc,
+                "source_row": t.loc,
             }
         )
         notes = ["cells in series = round(Voltage_V / 3.7 V); parallel from 'nP' in the model, else 1; "
@@ -218,13 +231,13 @@ class FastUavPlugin(VendorPlugin):
                          f"named from brand, capacity, configuration and C rating")
         return ReadResult(tables={"battery": out.reset_index(drop=True)}, notes=notes)
 
-    def _apc(self, df, loc, ref, vendor):
-        props, issues, notes = product_list_rows(df, loc, source_ref=ref + " (APC product list)", vendor=vendor)
+    def _apc(self, t, ref, vendor):
+        props, issues, notes = product_list_rows(t.df, t.loc, source_ref=ref + " (APC product list)", vendor=vendor)
         return ReadResult(tables={"propeller": props}, issues=issues, notes=notes)
 
-    def _apc_mr(self, df, loc, ref, vendor):
-        props, issues, notes = product_list_rows(df, loc, source_ref=ref + " (APC multirotor list)", vendor=vendor)
-        n = int(_num(df, "Ct_static").notna().sum())
+    def _apc_mr(self, t, ref, vendor):
+        props, issues, notes = product_list_rows(t.df, t.loc, source_ref=ref + " (APC multirotor list)", vendor=vendor)
+        n = int(t.num("Ct_static").notna().sum())
         notes.append(
             f"{n} static Ct/Cp pairs not ingested as prop_performance: the file states no rpm, and the values are "
             f"APC's PER3 J=0 point at the prop's lowest tabulated rpm (1,000-3,000 rpm depending on the prop); "
@@ -232,17 +245,15 @@ class FastUavPlugin(VendorPlugin):
         )
         return ReadResult(tables={"propeller": props}, issues=issues, notes=notes)
 
-    def _performance(self, df, loc, ref, vendor):
-        df = df.reset_index(drop=True)
-        loc = loc.reset_index(drop=True)
-        j = _num(df, "J_adv-ratio")
-        d_in = _num(df, "DIAMETER_IN")
-        beta = _num(df, "BETA")
-        kind = _text(df, "TYPE")
+    def _performance(self, t, ref, vendor):
+        j = t.num("J_adv-ratio")
+        d_in = t.num("DIAMETER_IN")
+        beta = t.num("BETA")
+        kind = t.text("TYPE")
         # A block is one rpm: it starts where J falls back or the propeller changes.
         new = (j.diff() < 0) | (d_in != d_in.shift()) | (beta != beta.shift()) | (kind != kind.shift())
         block = new.cumsum()
-        v = _num(df, "V_mph") * MPH
+        v = t.num("V_mph") * MPH
         jd = j * d_in * u.INCH
         moving = j > 0
         sums = pd.DataFrame({"v": v.where(moving, 0.0), "jd": jd.where(moving, 0.0), "b": block}).groupby("b").sum()
@@ -263,12 +274,12 @@ class FastUavPlugin(VendorPlugin):
                 "blade_count": 2,
                 "rotational_speed": rpm_row * u.RPM,
                 "advance_ratio": j,
-                "ct": _num(df, "Ct"),
-                "cp": _num(df, "Cp"),
-                "efficiency": _num(df, "Efficiency"),
+                "ct": t.num("Ct"),
+                "cp": t.num("Cp"),
+                "efficiency": t.num("Efficiency"),
                 "measured": False,
                 "source_ref": ref + ": APC computed data (rpm recovered from V and J)",
-                "source_row": loc,
+                "source_row": t.loc,
             }
         )
         whole = bool(np.all(np.mod(rpm.dropna(), 1000.0) == 0))
@@ -283,6 +294,6 @@ class FastUavPlugin(VendorPlugin):
         if unknown.any():  # blocks with no moving point give no rpm: report, do not guess
             issues = [RowIssue(s, "V_mph/J_adv-ratio", "", "parse", "no point with J > 0 in this block, so its rpm "
                                "cannot be recovered; the point is left out", "prop_performance")
-                      for s in loc[unknown]]
+                      for s in t.loc[unknown]]
             out = out.loc[~unknown].reset_index(drop=True)
         return ReadResult(tables={"prop_performance": out}, issues=issues, notes=notes)

@@ -37,11 +37,29 @@ from rotorbase import units as u
 from rotorbase.errors import SourceFormatError
 
 from . import _packs
-from ._util import blank_zero, brand_of, fmt_number, is_pseudo_part, unique_models
+from ._util import brand_of, fmt_number, is_pseudo_part, unique_models, zero_blank_reader
 from .base import ReadResult, VendorPlugin
 
 VENDOR = "MotoCalc"
 _KIND_OF_FIELD = {"MOTORNAME": "motors", "ESCNAME": "escs", "CELLNAME": "cells"}
+
+
+def _lenient_parser():
+    import dbfread
+
+    class LenientParser(dbfread.FieldParser):
+        """dbfread's parser, but a number field that is not a number comes back as its
+        text (reported as a RowIssue) instead of failing the whole file."""
+
+        def parseN(self, field, data):
+            try:
+                return super().parseN(field, data)
+            except ValueError:
+                return self.decode_text(data.strip())
+
+        parseF = parseN
+
+    return LenientParser
 
 
 def _open(path: Path, *, load: bool):
@@ -54,7 +72,7 @@ def _open(path: Path, *, load: bool):
         if not load:
             return probe
         return dbfread.DBF(path, load=True, encoding=enc, char_decode_errors="replace",
-                           ignore_missing_memofile=True)
+                           ignore_missing_memofile=True, parserclass=_lenient_parser())
     except Exception as exc:  # dbfread raises many types (struct.error, ValueError, ...) on damaged files
         raise SourceFormatError(f"{Path(path).name}: not a readable dBase file ({type(exc).__name__}: {exc})") from None
 
@@ -110,8 +128,9 @@ class MotoCalcPlugin(VendorPlugin):
         notes = []
         if table.deleted:
             notes.append(f"{len(table.deleted)} deleted record(s) skipped; record numbers count live records")
-        catalog_kind, rows = getattr(self, f"_{kind}")(df, f"MotoCalc 8 {p.name}", vendor, notes)
-        return ReadResult(tables={catalog_kind: rows}, notes=notes)
+        issues: list = []
+        catalog_kind, rows = getattr(self, f"_{kind}")(df, f"MotoCalc 8 {p.name}", vendor, notes, issues)
+        return ReadResult(tables={catalog_kind: rows}, issues=issues, notes=notes)
 
     # ------------------------------------------------------------------ tables
 
@@ -123,57 +142,60 @@ class MotoCalcPlugin(VendorPlugin):
                      f"MotoCalcPlugin(include_brushed=True) keeps them)")
         return brushed
 
-    def _motors(self, df, ref, vendor, notes):
+    def _motors(self, df, ref, vendor, notes, issues):
         name = df["MOTORNAME"].astype("str").str.strip().fillna("")
         drop = self._brushed(df, "motors", notes)
-        kv = blank_zero(df["MOTORSTANT"])
+        num = zero_blank_reader(df, table="", source_row=df["source_row"], kind="motor", issues=issues)
+        kv = num("MOTORSTANT")
         table = pd.DataFrame(
             {
                 "vendor": vendor or _vendor(name),
                 "model": unique_models(name, fmt_number(kv, "rpm/V")),
                 "kv": kv * u.KV_RPM_PER_V,
-                "mass": blank_zero(df["WEIGHT"]) * u.OUNCE,
-                "winding_resistance": blank_zero(df["ARMATTANCE"]),
-                "no_load_current": blank_zero(df["IDLECRRENT"]),
+                "mass": num("WEIGHT") * u.OUNCE,
+                "winding_resistance": num("ARMATTANCE"),
+                "no_load_current": num("IDLECRRENT"),
                 "source_ref": ref,
                 "source_row": df["source_row"],
             }
         ).loc[~drop]
         return "motor", table.reset_index(drop=True)
 
-    def _escs(self, df, ref, vendor, notes):
+    def _escs(self, df, ref, vendor, notes, issues):
         name = df["ESCNAME"].astype("str").str.strip().fillna("")
         pseudo = is_pseudo_part(name).to_numpy()
         if pseudo.any():
             notes.append(f"{int(pseudo.sum())} pseudo-controller(s) left out ({', '.join(name[pseudo])})")
         drop = self._brushed(df, "speed controllers", notes) | pseudo
-        imax = blank_zero(df["MAXCURRENT"])
+        num = zero_blank_reader(df, table="", source_row=df["source_row"], kind="esc", issues=issues)
+        imax = num("MAXCURRENT")
         table = pd.DataFrame(
             {
                 "vendor": vendor or _vendor(name),
                 "model": unique_models(name, fmt_number(imax, "A")),
                 "continuous_current": imax,
-                "resistance": blank_zero(df["RESISTANCE"]),
-                "mass": blank_zero(df["WEIGHT"]) * u.OUNCE,
+                "resistance": num("RESISTANCE"),
+                "mass": num("WEIGHT") * u.OUNCE,
                 "source_ref": ref,
                 "source_row": df["source_row"],
             }
         ).loc[~drop]
         return "esc", table.reset_index(drop=True)
 
-    def _cells(self, df, ref, vendor, notes):
+    def _cells(self, df, ref, vendor, notes, issues):
         name = df["CELLNAME"].astype("str").str.strip().fillna("")
-        volt = blank_zero(df["VOLTAGE"]) if "VOLTAGE" in df.columns else pd.Series(np.nan, index=df.index)
+        num = zero_blank_reader(df, table="", source_row=df["source_row"], kind="battery", issues=issues)
+        volt = num("VOLTAGE")
         declared = df["CELLTYPE"].astype("str") if "CELLTYPE" in df.columns else None
         cells = pd.DataFrame(
             {
                 "vendor": vendor or _vendor(name),
                 "model": unique_models(name, fmt_number(df["CAPACITY"], "mAh")),
                 "chemistry": _packs.cell_chemistry(name, volt, declared),
-                "capacity": blank_zero(df["CAPACITY"]) * u.MAH,
-                "mass": blank_zero(df["WEIGHT"]) * u.OUNCE,
-                "internal_resistance": blank_zero(df["INTERTANCE"]),
-                "c_rating": blank_zero(df["CRATING"]) if "CRATING" in df.columns else np.nan,
+                "capacity": num("CAPACITY") * u.MAH,
+                "mass": num("WEIGHT") * u.OUNCE,
+                "internal_resistance": num("INTERTANCE"),
+                "c_rating": num("CRATING"),
                 "cell_nominal_voltage": volt,
                 "source_ref": ref + " (pack built from the cell)",
                 "source_row": df["source_row"],

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
 from rotorbase.errors import LawError
@@ -82,10 +84,11 @@ def fit_command(law_names, set_name, robust, robust_method, bootstrap, seed, out
         tables,
         laws,
         options,
-        name=(click.format_filename(out).rsplit("/", 1)[-1].removesuffix(".json") if out else "fitted"),
+        name=Path(out).stem if out else "fitted",
         fill_from=None if fill_from.lower() == "none" else fill_from,
         roles=_parse_roles(role_pairs),
         source=source,
+        progress=True,
     )
     for name, why in res.failures.items():
         click.echo(f"not fitted: {name}: {why}", err=True)

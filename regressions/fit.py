@@ -283,7 +283,14 @@ def _fit_one(law: Law, x_si: np.ndarray, y_si: np.ndarray, group, options: FitOp
     st["rmse_unit"] = law.target_unit
     if options.bootstrap and inlier.sum() > law.n_params:
         z, ty = _design(law, x[inlier], y[inlier])
-        boot = _to_law_coefficients(law, _bootstrap(law, z, ty, options, rng))
+        boot = _bootstrap(law, z, ty, options, rng)
+        if options.robust is not None:
+            # Resampling refits are least squares on the robust fit's inliers; centre
+            # their spread on the robust estimate, which is the one reported.
+            a1 = np.column_stack([np.ones(len(ty)), z])
+            ols = np.linalg.lstsq(a1, ty, rcond=None)[0]
+            boot = boot - ols + np.concatenate([[b0], coef])
+        boot = _to_law_coefficients(law, boot)
         a = (1 - options.confidence) / 2
         lo, hi = np.quantile(boot, [a, 1 - a], axis=0)
         st["ci"] = {k: [float(l_), float(h_)] for k, l_, h_ in zip(names, lo, hi)}
@@ -489,6 +496,7 @@ def fit_lawset(
     fill_from: str | LawSet | None = "vu2019",
     roles: Mapping[str, str] | None = None,
     source: str = "",
+    progress: bool = False,
 ) -> LawSetFit:
     """Fit several laws, each on the table of its kind, into a :class:`LawSet`.
 
@@ -503,7 +511,15 @@ def fit_lawset(
     results: dict[str, FitResult] = {}
     failures: dict[str, str] = {}
     laws = list(laws)
-    for law in laws:
+    if progress:  # a bar on stderr, shown only when fitting takes more than a second
+        import sys
+
+        from tqdm import tqdm
+
+        iterator = tqdm(laws, desc="fitting laws", unit="law", file=sys.stderr, delay=1.0, leave=False)
+    else:
+        iterator = laws
+    for law in iterator:
         df = tables.get(law.kind)
         if df is None or len(df) == 0:
             failures[law.name] = f"no {law.kind} table in the catalog"

@@ -31,7 +31,7 @@ import copy
 import difflib
 import math
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Mapping
 
@@ -165,7 +165,8 @@ class Law:
     coefficients : tuple      ``((group, ((name, value), ...)), ...)``; group ``None``
                               for ungrouped laws. Empty: a definition still to be fitted.
     domain : tuple            ``((group, ((feature, (lo, hi)), ...)), ...)``, SI.
-    stats : tuple             Fit statistics (``(key, value)`` pairs), see :mod:`.fit`.
+    stats : mapping           Fit statistics (read-only), see :func:`.fit.fit_law`;
+                              printed laws hold ``r2_printed``.
     spread : float or None    Residual spread, 1-sigma of ``log(y / y_hat)``.
     source : str              Citation of the law (and of its coefficients).
     description : str         One line for people.
@@ -457,9 +458,6 @@ class Law:
             raise LawError(f"{where}: coefficients are given per group but the law has no `group` key; add group = \"series\"")
         if self.group is not None and any(g is None for g, _ in self.coefficients):
             raise LawError(f"{where}: the law is per {self.group}; give coefficients per group ([...groups.<value>])")
-
-    def with_fit(self, **changes) -> "Law":
-        return replace(self, **changes)
 
 
 def warn_extrapolation(messages: list[str], stacklevel: int = 4) -> None:

@@ -189,32 +189,10 @@ class LawSet:
 
     # ---------------------------------------------------------- conversions
     def table(self):
-        """One row per role: law, form, coefficients (law units), R^2, n, spread, source."""
-        import pandas as pd
+        """One row per role (and group): form, units, coefficients, n, R^2, spread, domain."""
+        from .report import lawset_table
 
-        rows = []
-        for role, lname in self.roles.items():
-            law = self.laws[lname]
-            st = law.stats_dict()
-            for g in law.groups or (None,):
-                coef = law.coef(g) if law.is_fitted else {}
-                gst = st.get("groups", {}).get(str(g), {}) if g is not None else st
-                rows.append(
-                    {
-                        "role": role,
-                        "law": lname,
-                        "group": "" if g is None else f"{law.group}={g}",
-                        "form": law.form,
-                        "units": f"{law.target_unit} vs {', '.join(law.feature_units)}",
-                        "coefficients": ", ".join(f"{k}={v:.5g}" for k, v in coef.items()),
-                        "kappa": law.technology_factor,
-                        "n": gst.get("n"),
-                        "R2": gst.get("r2", gst.get("r2_printed")),
-                        "spread": law.spread,
-                        "origin": law.origin,
-                    }
-                )
-        return pd.DataFrame(rows)
+        return lawset_table(self)
 
     def to_dict(self) -> dict:
         from rotorbase import __version__

@@ -27,11 +27,13 @@ ROLE_INPUT = {
 }
 
 
-def _fmt_coef(coef: dict) -> str:
+def coef_text(coef: dict) -> str:
+    """``name=value, ...`` with 5 significant digits."""
     return ", ".join(f"{k}={v:.5g}" for k, v in coef.items())
 
 
-def _domain_text(law: Law, group) -> str:
+def domain_text(law: Law, group=None) -> str:
+    """The validity domain of one group in the law's units: ``feature lo-hi unit; ...``."""
     dom = law.domain_of(group)
     parts = []
     for j, f in enumerate(law.features):
@@ -56,8 +58,8 @@ def law_rows(law: Law, role: str | None = None) -> list[dict]:
                 "group": "" if g is None else f"{law.group}={g}",
                 "form": law.form if law.form != "polynomial" else f"polynomial({law.degree})",
                 "y [unit] vs x [unit]": f"{law.target} [{law.target_unit}] vs "
-                + ", ".join(f"{f} [{un}]" for f, un in zip(law.features, law.feature_units)),
-                "coefficients": _fmt_coef(law.coef(g)) if law.is_fitted else "(to fit)",
+                + ", ".join(f"{f} [{un or '-'}]" for f, un in zip(law.features, law.feature_units)),
+                "coefficients": coef_text(law.coef(g)) if law.is_fitted else "(to fit)",
                 "95% CI": "; ".join(f"{k} {lo:.4g}..{hi:.4g}" for k, (lo, hi) in ci.items()),
                 "kappa": law.technology_factor,
                 "n": gst.get("n"),
@@ -66,7 +68,7 @@ def law_rows(law: Law, role: str | None = None) -> list[dict]:
                 "R2": gst.get("r2", gst.get("r2_printed")),
                 "RMSE [target unit]": gst.get("rmse"),
                 "spread [log]": gst.get("spread", law.spread if g is None else None),
-                "domain": _domain_text(law, g),
+                "domain": domain_text(law, g),
                 "origin": law.origin,
                 "source": law.source,
             }

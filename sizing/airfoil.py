@@ -94,8 +94,10 @@ class LinearAirfoil:
 class LowReynoldsAirfoil:
     """Low-Reynolds-number propeller section: thin cambered plate with Re-dependent lift and drag.
 
-    With x = alpha - alpha0 and r = max(Re, re_min)/RE_REF:
+    With r = max(Re, re_min)/RE_REF and x = alpha - alpha0(Re):
 
+    * zero-lift angle   alpha0(Re) = alpha0 r**alpha0_re_exponent (camber loses effect
+      at low Re);
     * lift-curve slope  a(Re) = lift_slope r**lift_re_exponent (laminar separation
       bubbles soften the slope at low Re), times the Prandtl-Glauert factor;
     * maximum lift      cl_max(Re) = cl_max r**cl_max_re_exponent, and a negative-lift
@@ -111,7 +113,10 @@ class LowReynoldsAirfoil:
     Parameters
     ----------
     lift_slope : float           Lift-curve slope at Re = 1e5, M = 0. [1/rad]
-    alpha0 : float               Zero-lift angle (negative for positive camber). [rad]
+    alpha0 : float               Zero-lift angle at Re = 1e5 (negative for positive camber). [rad]
+    alpha0_re_exponent : float   Exponent of its Reynolds scaling: at low Re the laminar
+                                 boundary layer separates near the trailing edge and the
+                                 camber loses effect, alpha0(Re) = alpha0 r**exponent. [-]
     lift_re_exponent : float     Exponent of the lift-slope Reynolds scaling. [-]
     cl_max : float               Maximum lift coefficient at Re = 1e5. [-]
     cl_max_re_exponent : float   Exponent of the cl_max Reynolds scaling. [-]
@@ -139,6 +144,7 @@ class LowReynoldsAirfoil:
 
     lift_slope: float = 0.9 * 2.0 * np.pi
     alpha0: float = np.deg2rad(-3.0)
+    alpha0_re_exponent: float = 0.0
     lift_re_exponent: float = 0.0
     cl_max: float = 1.2
     cl_max_re_exponent: float = 0.0
@@ -174,7 +180,7 @@ class LowReynoldsAirfoil:
         a = self.lift_slope * np.exp(self.lift_re_exponent * lr) * prandtl_glauert(mach, self.mach_limit)
         cl_hi = self.cl_max * np.exp(self.cl_max_re_exponent * lr)
         cl_lo = -self.cl_min_ratio * cl_hi
-        x = alpha - self.alpha0
+        x = alpha - self.alpha0 * np.exp(self.alpha0_re_exponent * lr)
         # Attached lift, capped at the lift limits (continuous, as the bracketed BEM
         # root needs; the tanh blend below rounds the corners).
         cl_att = np.clip(a * x, cl_lo, cl_hi)

@@ -269,9 +269,22 @@ def _eq11_chord(x):
 #: Rules for fitting the paper's twist shape to a propeller's pitch (see generic_rotor).
 TWIST_RULES = ("scale", "shift", "helical")
 
+#: Blade shapes of :func:`generic_rotor`: the paper's eqs (10)-(11), or the median blade of
+#: the UIUC propellers.
+BLADES = ("paper", "uiuc-median")
+
+# The median two-blade UIUC blade (volumes 1-2): at each station r/R, the median over the
+# calibration half of the props (CRC32 of the name even; benchmarks/validate_uiuc.py) of
+# c/R and of beta / atan(P / (2 pi 0.75 R)). Aggregate statistics, not data rows.
+_UIUC_X = np.round(np.arange(0.15, 1.0001, 0.05), 2)
+_UIUC_C = np.array([0.1550, 0.1540, 0.1640, 0.1689, 0.1775, 0.1820, 0.1887, 0.1895, 0.1860, 0.1814, 0.1810,
+                    0.1670, 0.1560, 0.1420, 0.1270, 0.1145, 0.0879, 0.0420])
+_UIUC_T = np.array([2.2906, 2.4196, 2.3308, 2.1449, 1.9451, 1.7748, 1.6017, 1.4831, 1.3855, 1.2834, 1.1894,
+                    1.1000, 1.0312, 0.9544, 0.9005, 0.8370, 0.7497, 0.6366])
+
 
 def generic_rotor(diameter, pitch, blade_count=2, *, n_elements=20, hub_ratio=0.15, airfoil=None,
-                  twist_rule="scale", pitch_factor=1.0, chord_factor=1.0):
+                  twist_rule="scale", pitch_factor=1.0, chord_factor=1.0, blade="paper"):
     """A propeller known only by diameter, pitch and blade count (Vu et al. 2019 eqs 10-11).
 
     Chord follows eq. (11). The twist of eq. (10) was fitted on UIUC/GWS propellers of
@@ -284,8 +297,12 @@ def generic_rotor(diameter, pitch, blade_count=2, *, n_elements=20, hub_ratio=0.
     * ``"shift"``: beta(x) = theta_10(x) + beta_75 - theta_10(0.75);
     * ``"helical"``: a constant-pitch helix beta(x) = atan(P' / (2 pi x R)) (eq. 11 chord).
 
-    ``pitch_factor`` and ``chord_factor`` (1 by default) let a global calibration
-    correct the generic shape; see :data:`GENERIC_CALIBRATED`.
+    ``blade="uiuc-median"`` replaces eqs (10)-(11) by the median blade of the UIUC
+    propellers (c/R and beta/beta_75 per station, tabulated; ``twist_rule`` is then
+    unused). ``pitch_factor`` and ``chord_factor`` (1 by default) scale pitch and chord:
+    :data:`GENERIC_CALIBRATED` holds the global values fitted on the UIUC static tests,
+    which make the generic rotor much closer to real propellers (eq. (11) chords are
+    ~45 % wider than the UIUC median blade).
 
     Parameters
     ----------
@@ -301,6 +318,8 @@ def generic_rotor(diameter, pitch, blade_count=2, *, n_elements=20, hub_ratio=0.
     -------
     Rotor  (batch shape = broadcast shape of diameter, pitch and blade_count)
     """
+    if blade not in BLADES:
+        raise RotorGeometryError(f"blade {blade!r} is unknown; choose one of {', '.join(BLADES)}")
     if twist_rule not in TWIST_RULES:
         raise RotorGeometryError(f"twist_rule {twist_rule!r} is unknown; choose one of {', '.join(TWIST_RULES)}")
     if int(n_elements) < 2:
@@ -315,13 +334,16 @@ def generic_rotor(diameter, pitch, blade_count=2, *, n_elements=20, hub_ratio=0.
     Rb = np.asarray(R)[..., None]
     Pb = np.asarray(P)[..., None]
     beta75 = np.arctan(Pb / (2.0 * np.pi * 0.75 * Rb))
-    if twist_rule == "scale":
+    if blade == "uiuc-median":
+        twist = np.interp(x, _UIUC_X, _UIUC_T) * beta75
+    elif twist_rule == "scale":
         twist = np.deg2rad(_eq10_twist_deg(x)) * beta75 / np.deg2rad(_eq10_twist_deg(0.75))
     elif twist_rule == "shift":
         twist = np.deg2rad(_eq10_twist_deg(x)) + beta75 - np.deg2rad(_eq10_twist_deg(0.75))
     else:
         twist = np.arctan(Pb / (2.0 * np.pi * x * Rb))
-    chord = chord_factor * _eq11_chord(x) * Rb * np.ones_like(twist)
+    c_over_r = np.interp(x, _UIUC_X, _UIUC_C) if blade == "uiuc-median" else _eq11_chord(x)
+    chord = chord_factor * c_over_r * Rb * np.ones_like(twist)
     shape = np.broadcast_shapes(R.shape, P.shape, B.shape)
     return Rotor(
         tip_radius=np.broadcast_to(R, shape), hub_radius=np.broadcast_to(hub_ratio * R, shape),

@@ -229,10 +229,21 @@ class SizingResult:
         return pd.DataFrame(rows)
 
     def segments_frame(self):
-        """The profile, one row per segment (domain units in the headers)."""
+        """The profile, one row per segment (domain units in the headers: ``duration [min]``)."""
         import pandas as pd
 
-        return pd.DataFrame([dict(s) for s in self.segments])
+        suffixes = {"_min": "min", "_m_per_s": "m/s", "_kg": "kg", "_N": "N", "_deg": "deg", "_W": "W", "_A": "A",
+                    "_mAh": "mAh"}
+
+        def header(k):
+            if k == "rpm":
+                return "speed [rpm]"
+            for suf, unit in suffixes.items():
+                if k.endswith(suf):
+                    return f"{k[: -len(suf)].replace('_', ' ')} [{unit}]"
+            return k
+
+        return pd.DataFrame([dict(s) for s in self.segments]).rename(columns=header)
 
 
 _UNITS = ("_kg", "_mAh", "_A", "_W", "_rpm_per_V", "_min", "_V", "_mOhm", "_N", "_in")

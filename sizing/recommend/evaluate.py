@@ -59,6 +59,7 @@ LIMITS = (
     ("battery_current", "battery C-rating current >= margin x full-throttle current"),
 )
 LIMIT_NAMES = tuple(n for n, _ in LIMITS)
+BLOCK = 8192  # builds per evaluation block (cache-sized)
 
 
 @dataclass(frozen=True)
@@ -165,17 +166,26 @@ def gtow(parts: Parts, req: Requirements, im, ip, esc_mass, ib):
     return total / req.closure_divisor
 
 
-def _hover(parts, req, im, ip, thrust, r_esc, iterations=3, extra_power=0.0):
-    """Motor-side point for a thrust per rotor (static rotor + extra shaft power [W])."""
+def _hover(parts, req, im, ip, thrust, r_esc, extra_power=0.0, base=None):
+    """Motor-side point for a thrust per rotor (static rotor + extra shaft power [W]).
+
+    Speed from T = kT CT(omega) omega^2 by two Newton steps in ln(omega) (the table
+    gives d ln CT / d ln omega), from the guess at a reference CT; CP follows to first
+    order in the last step. Independent of the battery.
+    """
     tab = parts.table
+    if base is None:
+        base = ip * tab.speeds.size
     kt0 = parts.prop["kt0"][ip]
     kq0 = parts.prop["kq0"][ip]
     kv = parts.motor["kv"][im]
-    w = np.sqrt(thrust / (kt0 * parts.prop["ct_ref"][ip]))
-    for _ in range(iterations):
-        ct, cp = tab.coefficients(ip, w)
-        w = np.sqrt(thrust / (kt0 * ct))
-    ct, cp = tab.coefficients(ip, w)
+    target = thrust / kt0
+    w = np.sqrt(target / parts.prop["ct_ref"][ip])
+    for _ in range(2):  # Newton on ln(CT) + 2 ln(omega) = ln(T / kT)
+        ct, cp, sct, scp = tab.lookup(base, w)
+        step = (target / (ct * w * w)) ** (1.0 / (2.0 + sct))
+        w = w * step
+    cp = cp * step**scp
     i0 = mm.no_load_current_at_speed(parts.motor["i0"][im], w, parts.motor["w_ref"][im], req.no_load_exponent)
     current = (kq0 * cp * w * w + extra_power / w) * kv + i0
     v_motor = w / kv + current * parts.motor["rm"][im]
@@ -192,9 +202,15 @@ def _bus(power_total, v_oc, r_b):
     return current, v_oc - r_b * current, ok
 
 
-def _full_throttle(parts, req, im, ip, v_oc, r_b, r_esc, iterations=4):
-    """Full-throttle point: quadratic in omega with CP and I0 frozen, fixed-point refreshed."""
+def _full_throttle(parts, req, im, ip, v_oc, r_b, r_esc, iterations=3, base=None):
+    """Full-throttle point: quadratic in omega with CP and I0 frozen, fixed-point refreshed.
+
+    Each refresh shrinks the error by about |d ln CP / d ln omega| ~ 0.05; CT and CP at
+    the final speed follow to first order from the last table lookup.
+    """
     tab = parts.table
+    if base is None:
+        base = ip * tab.speeds.size
     kv = parts.motor["kv"][im]
     rm = parts.motor["rm"][im]
     i0r = parts.motor["i0"][im]
@@ -205,14 +221,18 @@ def _full_throttle(parts, req, im, ip, v_oc, r_b, r_esc, iterations=4):
     b = 1.0 / kv
     w = 0.8 * kv * v_oc
     i_aux = req.auxiliary_power / np.maximum(v_oc, 1e-9)  # payload current at V_oc (small)
+    c_fixed = r_b * i_aux - v_oc
     for _ in range(iterations):
-        ct, cp = tab.coefficients(ip, w)
+        w_prev = w
+        ct, cp, sct, scp = tab.lookup(base, w)
         i0 = mm.no_load_current_at_speed(i0r, w, wref, req.no_load_exponent)
         a = kq0 * cp * kv * r_tot
-        c = i0 * r_tot + r_b * i_aux - v_oc
+        c = i0 * r_tot + c_fixed
         disc = b * b - 4.0 * a * c
         w = np.where(c < 0, -2.0 * c / (b + np.sqrt(np.maximum(disc, 0.0))), 0.0)
-    ct, cp = tab.coefficients(ip, w)
+    ratio = np.where(w_prev > 0, w / w_prev, 1.0)
+    ct = ct * ratio**sct
+    cp = cp * ratio**scp
     i0 = mm.no_load_current_at_speed(i0r, w, wref, req.no_load_exponent)
     current = kq0 * cp * w * w * kv + i0
     thrust = parts.prop["kt0"][ip] * ct * w * w
@@ -241,8 +261,18 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
     ``tip_mach`` [-], ``charge_drawn`` [C], ``usable_charge`` [C], ``cost`` [USD, NaN when
     unknown], and ``margins`` (dict limit -> relative margin, NaN when not checkable).
     """
+    im, ip, ie, ib = np.broadcast_arrays(*(np.asarray(x, dtype=np.intp) for x in (im, ip, ie, ib)))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return _evaluate(parts, req, im, ip, ie, ib, esc_override)
+        if im.ndim != 1 or im.size <= 2 * BLOCK:
+            return _evaluate(parts, req, im, ip, ie, ib, esc_override)
+        # Blocks that stay in the CPU cache are 1.5-2 x faster than one huge batch.
+        outs = []
+        for s in range(0, im.size, BLOCK):
+            sl = slice(s, s + BLOCK)
+            esc = None if esc_override is None else {k: np.broadcast_to(v, im.shape)[sl] for k, v in esc_override.items()}
+            outs.append(_evaluate(parts, req, im[sl], ip[sl], ie[sl], ib[sl], esc))
+        return {k: ({n: np.concatenate([o[k][n] for o in outs]) for n in outs[0][k]} if k == "margins" else np.concatenate([o[k] for o in outs]))
+                for k in outs[0]}
 
 
 def _evaluate(parts, req, im, ip, ie, ib, esc_override):
@@ -260,8 +290,9 @@ def _evaluate(parts, req, im, ip, ie, ib, esc_override):
     r_e = esc["resistance"]
     s = bat["series"][ib]
 
+    base = ip * parts.table.speeds.size
     # Hover at take-off weight: the reported hover point.
-    w_h, i_mh, v_mh, p_h = _hover(parts, req, im, ip, weight / n, r_e)
+    w_h, i_mh, v_mh, p_h = _hover(parts, req, im, ip, weight / n, r_e, base=base)
     i_bat_h, v_bus_h, ok_h = _bus(n * p_h + req.auxiliary_power, v_oc, r_b)
     throttle_h = (v_mh + i_mh * r_e) / v_bus_h
     hover_current = throttle_h * i_mh
@@ -269,7 +300,7 @@ def _evaluate(parts, req, im, ip, ie, ib, esc_override):
     hover_time = np.where(ok_h, usable / i_bat_h, 0.0)
 
     # Full throttle at the nominal voltage under sag.
-    w_f, i_f, t_f, p_f = _full_throttle(parts, req, im, ip, v_oc, r_b, r_e)
+    w_f, i_f, t_f, p_f = _full_throttle(parts, req, im, ip, v_oc, r_b, r_e, base=base)
     tw = n * t_f / weight
 
     # Mission: charge drawn over the segments; sustained currents for the ESC rating.
@@ -282,11 +313,14 @@ def _evaluate(parts, req, im, ip, ie, ib, esc_override):
             charge = charge + i_seg * seg.duration
             feasible_power &= ok
             continue
-        w_s = (m - seg.mass_drop) * G * seg.thrust_ratio
-        thrust = np.sqrt(w_s * w_s + seg.drag * seg.drag) / n
-        extra = thrust * seg.climb_rate + seg.drag * seg.speed / n
-        _, i_ms, _, p_s = _hover(parts, req, im, ip, thrust, r_e, extra_power=extra)
-        i_seg, _, ok = _bus(n * p_s + req.auxiliary_power, v_oc, r_b)
+        if seg.thrust_ratio == 1.0 and seg.mass_drop == 0.0 and seg.drag == 0.0 and seg.climb_rate == 0.0:
+            i_ms, i_seg, ok = i_mh, i_bat_h, ok_h  # hover at take-off weight: computed above
+        else:
+            w_s = (m - seg.mass_drop) * G * seg.thrust_ratio
+            thrust = np.sqrt(w_s * w_s + seg.drag * seg.drag) / n
+            extra = thrust * seg.climb_rate + seg.drag * seg.speed / n
+            _, i_ms, _, p_s = _hover(parts, req, im, ip, thrust, r_e, extra_power=extra, base=base)
+            i_seg, _, ok = _bus(n * p_s + req.auxiliary_power, v_oc, r_b)
         charge = charge + np.where(ok, i_seg, np.inf) * seg.duration
         sustained = np.maximum(sustained, np.where(ok, i_ms, np.inf))
         feasible_power &= ok

@@ -145,6 +145,27 @@ class PropellerTable:
         cp = cpf[flat] + f * (cpf[flat + 1] - cpf[flat])
         return ct, cp
 
+    def lookup(self, base, rotational_speed):
+        """Fast path of :meth:`coefficients` for the evaluation loop.
+
+        ``base`` is ``prop_index * G`` (computed once per batch). Returns ct, cp and
+        their log-slopes d ln CT / d ln omega, d ln CP / d ln omega (of the linear
+        interpolation), used for Newton steps and first-order corrections.
+        """
+        g = self.speeds.size
+        inv = 1.0 / self.log_step
+        x = np.log(np.maximum(rotational_speed, self.speeds[0])) * inv - math.log(self.speeds[0]) * inv
+        x = np.minimum(x, g - 1.000001)
+        i = x.astype(np.intp)
+        f = x - i
+        k = base + i
+        ctf, cpf = self.ct.ravel(), self.cp.ravel()
+        c0, p0 = ctf[k], cpf[k]
+        dc, dp = ctf[k + 1] - c0, cpf[k + 1] - p0
+        ct = c0 + f * dc
+        cp = p0 + f * dp
+        return ct, cp, dc * inv / ct, dp * inv / cp
+
     def subset(self, index) -> "PropellerTable":
         index = np.asarray(index, dtype=np.intp)
         return PropellerTable(self.speeds, self.ct[index], self.cp[index], self.diameter[index], self.source[index])

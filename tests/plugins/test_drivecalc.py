@@ -170,6 +170,17 @@ def test_synthetic_packs_and_escs(dcbase):
     assert (esc["min_cells"].iloc[0], esc["max_cells"].iloc[0]) == (2, 6)
 
 
+def test_text_in_a_number_column_is_an_issue(dcbase):
+    con = sqlite3.connect(dcbase)
+    con.execute("UPDATE Motors SET Weight = 'about 9 g' WHERE myid = 2")
+    con.commit()
+    con.close()
+    r = DriveCalcPlugin().read(dcbase)
+    bad = [i for i in r.issues if i.rule == "parse"]
+    assert [(i.source_row, i.column, i.kind) for i in bad] == [("Motors myid=2", "Motors.Weight", "motor")]
+    assert np.isnan(r.tables["motor"].set_index("source_row").loc["Motors myid=2", "mass"])
+
+
 def test_build_packs_rule_is_general():
     cells = pd.DataFrame({"vendor": ["A", "B"], "model": ["c1", "c2"], "chemistry": ["LiFePO4", "NiCd"],
                           "capacity": [3600.0, 7200.0], "mass": [0.05, 0.02], "internal_resistance": [0.01, 0.02],

@@ -97,6 +97,16 @@ def test_propeller_data_rpm_recovered_from_v_and_j(tmp_path):
     assert p["source_row"].is_unique
 
 
+def test_unreadable_number_is_an_issue(tmp_path):
+    f = _write(tmp_path / "ESC_data.csv", ["TYPE;Model;I_max_A;Mass_g;V_max_V;Power_max_W",
+                                           "YGE;YGE 60;60;49,5;22.2;1332", "YGE;YGE 90;90;heavy;44.4;3996"])
+    r = FastUavPlugin().read(f)
+    e = r.tables["esc"]
+    assert_allclose(e["mass"].iloc[0], 0.0495)  # a decimal comma is still a number
+    assert np.isnan(e["mass"].iloc[1])
+    assert [(i.source_row, i.column, i.value, i.rule) for i in r.issues] == [("line 3", "Mass_g", "heavy", "parse")]
+
+
 def test_header_decides_not_the_name(tmp_path, motors_csv):
     renamed = tmp_path / "whatever.csv"
     renamed.write_bytes(motors_csv.read_bytes())

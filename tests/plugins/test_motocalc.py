@@ -29,7 +29,8 @@ def write_dbf(path, fields, records):
             if t == "C":
                 body += str(v).encode("cp1252").ljust(ln)[:ln]
             elif t == "N":
-                body += (b"" if v is None else f"{v:.{dec}f}".encode()).rjust(ln)
+                text = "" if v is None else (v if isinstance(v, str) else f"{v:.{dec}f}")
+                body += text.encode().rjust(ln)
             else:
                 body += {True: b"T", False: b"F", None: b"?"}[v]
     path.write_bytes(header + desc + b"\r" + body + b"\x1a")
@@ -63,6 +64,13 @@ def test_motors_brushless_only_and_ounces(motor_dbf):
     assert any("1 brushed motors left out" in n for n in r.notes)
     everything = MotoCalcPlugin(include_brushed=True).read(motor_dbf).tables["motor"]
     assert len(everything) == 4 and everything["vendor"].iloc[0] == "MotoCalc"  # "11T" is not a brand
+
+
+def test_unreadable_number_is_an_issue(tmp_path):
+    f = write_dbf(tmp_path / "MOTOR8.DBF", MOTOR_FIELDS, [("Hacker A20-20L", 1000, 0.5, 0.1, "n.a.", True, True)])
+    r = MotoCalcPlugin().read(f)
+    assert np.isnan(r.tables["motor"]["mass"].iloc[0])
+    assert [(i.source_row, i.column, i.rule) for i in r.issues] == [("record 1", "WEIGHT", "parse")]
 
 
 def test_escs_and_pseudo_controllers(tmp_path):

@@ -148,6 +148,8 @@ def test_robust_fit_ignores_gross_outliers(lf, method):
     assert np.all(ols / truth > 1.3)
     np.testing.assert_allclose(rob.law.predict(mass=masses), truth, rtol=3e-2)
     np.testing.assert_allclose(rob.law.coef()["exponent"], -0.8896, atol=0.02)
+    for k, (lo, hi) in rob.law.stats_dict()["ci"].items():  # intervals are centred on the robust estimate
+        assert lo < rob.law.coef()[k] < hi
     st = rob.law.stats_dict()
     assert st["n_outliers"] >= 30 and st["n_outliers"] < 60
     # spread on the inliers estimates the clean sigma (0.1), not the outlier-inflated one

@@ -92,3 +92,16 @@ def test_sensitivity_bad_vary(runner, small):
     assert "did you mean 'payload'" in r.output
     r = runner.invoke(cli, ["sensitivity", str(small), "--vary", "payload=1s:2s"])
     assert r.exit_code != 0
+
+
+def test_size_with_a_laws_file(runner, small, tmp_path):
+    from rotorbase.regressions import load_lawset
+
+    path = load_lawset("vu2019").save(tmp_path / "laws.json")
+    a = json.loads(runner.invoke(cli, ["size", str(small), "--json"]).stdout)
+    r = runner.invoke(cli, ["size", str(small), "--json", "--laws", str(path)])
+    assert r.exit_code == 0, r.output
+    b = json.loads(r.stdout)
+    assert b["gtow_kg"] == pytest.approx(a["gtow_kg"], rel=1e-9)  # the same laws, saved and reloaded
+    r = runner.invoke(cli, ["size", str(small), "--laws", "nosuch"])
+    assert r.exit_code == 1 and "nosuch" in r.output

@@ -149,3 +149,10 @@ def test_c_rating_can_set_the_capacity(base, laws):
     # the pack is just big enough for the max current at that C-rating
     assert r.battery_current_limit == pytest.approx(r.battery_max_current, rel=1e-8)
     assert r.battery_capacity > base.battery_capacity
+
+
+def test_paper_circuit_needs_paper_motor(laws):
+    from rotorbase.errors import MissionError
+
+    with pytest.raises(MissionError, match="needs motor_model"):
+        size(quad(electrical={"model": "paper", "motor_model": "first-order"}), laws)
