@@ -9,7 +9,8 @@ b. ingesting a synthetic N-part motor catalog (a vendor CSV in domain units with
    ``csv``-plugin mapping, about 1 % of the rows deliberately invalid) against
    ``pandas.read_csv`` of the same file;
 c. a filtered ``catalog list`` (``Catalog.table`` with kv, mass and cells filters pushed
-   into the Parquet scan) against ``pandas.read_csv`` of the CSV plus a boolean mask.
+   into the Parquet scan; all columns, then only the columns the text table shows)
+   against ``pandas.read_csv`` of the CSV plus a boolean mask.
 
 Prints a table of seconds and ratios (rotorbase / baseline), and the process's peak
 resident memory. Usage::
@@ -167,12 +168,16 @@ def main(argv=None) -> int:
                 & (d["mass_g"] > 0) & (d["min_cells"] <= cells) & (d["max_cells"] >= cells))
         return d[mask]
 
+    from rotorbase.catalog.cli import LIST_COLUMNS
+
+    t_cols, _ = timed(lambda: cat.table("motor", filters=filters, columns=LIST_COLUMNS["motor"]), args.repeat)
     t_list, got = timed(ours, args.repeat)
     t_naive, want = timed(naive, args.repeat)
     if len(got) != len(want):
         print(f"WARNING: the filtered list found {len(got)} rows, the naive mask {len(want)}")
     rows.append((f"filtered list, kv 300-500 rpm/V, mass <= 500 g, 6S ({len(got):,} rows)", t_list, t_naive,
                  "read_csv + boolean mask"))
+    rows.append(("  the same, the columns 'catalog list' shows", t_cols, t_naive, "read_csv + boolean mask"))
     del base
 
     width = max(len(r[0]) for r in rows)

@@ -5,7 +5,9 @@ weighted normal equations) against a naive baseline run in the same process: the
 same point fit by ``numpy.polyfit`` and a bootstrap that resamples the rows and calls
 ``numpy.polyfit`` once per resample, in a Python loop. Both use the same number of
 resamples drawn from the same seeded stream, so their intervals must agree to
-rounding; the script prints the largest difference.
+rounding; the script prints the largest difference. For one law of each form it also
+times the textbook un-vectorised bootstrap: the scikit-learn estimator refitted on
+each resample.
 
     python benchmarks/bench_regress.py [--parts 100000] [--bootstrap 200]
 """
@@ -86,6 +88,20 @@ def naive_fit(law, df: pd.DataFrame, bootstrap: int, seed: int) -> dict:
     return out
 
 
+def sklearn_loop_fit(law, df: pd.DataFrame, bootstrap: int, seed: int) -> None:
+    """The textbook un-vectorised bootstrap: refit the scikit-learn estimator per resample."""
+    from rotorbase.regressions.fit import build_estimator
+
+    prep = prepare(law, df)
+    fx = np.array([unit_factor(un) for un in law.feature_units])
+    x, y = prep.x / fx, prep.y / unit_factor(law.target_unit)
+    rng = np.random.default_rng(seed)
+    build_estimator(law).fit(x, y)
+    for _ in range(bootstrap):
+        idx = rng.integers(0, len(y), len(y))
+        build_estimator(law).fit(x[idx], y[idx])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--parts", type=int, default=100_000, help="parts per kind")
@@ -119,6 +135,21 @@ def main(argv=None) -> int:
             if law.form == "power":
                 continue  # factor interval is on exp(intercept); widths are not comparable
             worst = max(worst, float(np.max(np.abs(width / wn - 1))))
+    # per-law timings for one law of each form, against both baselines
+    per_law = []
+    for name in ("motor_mass", "motor_resistance", "propeller_mass"):
+        law = lf.laws[name]
+        df = tables[law.kind]
+        t = time.perf_counter()
+        fit_lawset({law.kind: df}, [law], FitOptions(bootstrap=args.bootstrap), fill_from=None)
+        t_r = time.perf_counter() - t
+        t = time.perf_counter()
+        naive_fit(law, df, args.bootstrap, 0)
+        t_p = time.perf_counter() - t
+        t = time.perf_counter()
+        sklearn_loop_fit(law, df, args.bootstrap, 0)
+        t_s = time.perf_counter() - t
+        per_law.append((name, law.form, t_r, t_p, t_s))
     n_rows = sum(len(t) for t in tables.values())
     n_fits = sum(max(1, len(r.law.groups)) for r in res.results.values())
     print(f"{len(laws)} laws ({n_fits} fits incl. groups) on {args.parts:,} parts per kind ({n_rows:,} rows), "
@@ -128,6 +159,10 @@ def main(argv=None) -> int:
     print(f"naive numpy.polyfit bootstrap loop:             {t_naive:8.2f} s")
     print(f"speed-up (naive / rotorbase least squares):     {t_naive / t_fast:8.1f} x")
     print(f"largest relative difference of CI widths (linear and polynomial laws): {worst:.1%}")
+    print("\none law of each form (seconds; ratio = baseline / rotorbase):")
+    print(f"{'law':18s} {'form':11s} {'rotorbase':>10s} {'polyfit loop':>13s} {'ratio':>6s} {'sklearn loop':>13s} {'ratio':>6s}")
+    for name, form, t_r, t_p, t_s in per_law:
+        print(f"{name:18s} {form:11s} {t_r:10.2f} {t_p:13.2f} {t_p / t_r:6.1f} {t_s:13.2f} {t_s / t_r:6.1f}")
     if res.failures or res_h.failures:
         print("failures:", res.failures, res_h.failures)
     return 0

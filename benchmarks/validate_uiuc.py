@@ -162,8 +162,9 @@ def family_table(err: pd.DataFrame) -> str:
 
 #: Airfoil constants fitted by --calibrate, with the step that scales each for the search.
 AIRFOIL_FREE = {
-    "lift_slope": 0.5, "alpha0": 0.02, "alpha0_re_exponent": 0.1, "cl_max": 0.2, "cd_min": 0.005, "drag_bucket": 0.02, "stall_width": 0.03,
+    "lift_slope": 0.5, "alpha0": 0.02, "cl_max": 0.2, "cd_min": 0.005, "drag_bucket": 0.02, "stall_width": 0.03,
     "lift_re_exponent": 0.05, "cl_max_re_exponent": 0.05, "drag_re_exponent": 0.1, "cl_design": 0.2, "cd90": 0.3,
+    "drag_stall_ratio": 0.1,
 }
 
 

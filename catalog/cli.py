@@ -312,17 +312,22 @@ def list_command(kind, kv, mass, min_mass, max_mass, diameter, pitch, current, c
         if sort_col not in fm:
             raise click.UsageError(f"--sort: {kind} has no column {sort_col!r}; see 'rotorbase catalog schema {kind}'")
 
-    df = _open(catalog_dir, no_bundled).table(kind, filters=filters)
     name_col = "motor_model" if kind == "bench_point" else "model"
+    # Text shows a few columns: read only those (and the sort keys) from the store.
+    wanted = cols or (LIST_COLUMNS[kind] if fmt == "text" else None)
+    if wanted is not None:
+        need = list(dict.fromkeys([*wanted, "vendor", name_col] + ([sort_col] if sort_col else [])))
+        df = _open(catalog_dir, no_bundled).table(kind, filters=filters, columns=need)
+    else:
+        df = _open(catalog_dir, no_bundled).table(kind, filters=filters)
     if sort_col:
         df = df.sort_values(sort_col, ascending=not descending, na_position="last", kind="stable")
     else:
         df = df.sort_values(["vendor", name_col], key=lambda s: s.str.lower(), kind="stable")
+    if wanted is not None:
+        df = df[wanted]
     if fmt == "text":
-        df = df[cols or LIST_COLUMNS[kind]]
         limit = 50 if limit is None else limit
-    elif cols:
-        df = df[cols]
     total = len(df)
     if limit:
         df = df.head(limit)

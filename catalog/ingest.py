@@ -191,7 +191,9 @@ def ingest(catalog: Catalog, paths, *, plugin: str | None = None, vendor: str | 
 
     from tqdm import tqdm
 
-    bar = tqdm(total=len(files), unit="file", disable=not progress, delay=1.0, file=sys.stderr, leave=False)
+    # disable=None: no bar when stderr is not a terminal (logs, pipes)
+    bar = tqdm(total=len(files), unit="file", disable=None if progress else True, delay=1.0, file=sys.stderr,
+               leave=False)
     try:
         with catalog.transaction() as tx:
             for path, explicit in files:
@@ -254,6 +256,12 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
     try:
         # Rejected rows are written chunk by chunk; only their tallies stay in memory.
         tallies: dict[str, _Tally] = {}
+        issues = _issues_frame(result.issues or [], plug)
+        # Rows with a cell the plugin could not read are rejected, whatever validation
+        # says about their other cells (their reasons are the plugin's issues).
+        flagged = {k: set(part["source_row"]) for k, part in issues.groupby("kind", sort=False)}
+        unseen = {k: set(v) for k, v in flagged.items()}  # flagged rows not met in any table yet
+        originals: dict[str, list[pd.DataFrame]] = {}
         for kind, df in (result.tables or {}).items():
             if kind not in S.KINDS:
                 fr.notes.append(f"plugin {plug.name} returned a table of unknown kind {kind!r}; ignored (a plugin bug)")
@@ -265,11 +273,22 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
             if vendor:
                 df = df.assign(vendor=df["vendor"].fillna(vendor) if "vendor" in df.columns else vendor)
             validator = Validator(kind, warn=False)
+            flag = flagged.get(kind, set())
             for start in range(0, len(df), chunk_rows):
-                v = validator.check(df.iloc[start:start + chunk_rows])
-                if len(v.accepted):
-                    acc = v.accepted.assign(**prov)
-                    writer.write(kind, conform(kind, acc))
+                chunk = df.iloc[start:start + chunk_rows]
+                v = validator.check(chunk)
+                acc = v.accepted
+                if flag and "source_row" in chunk.columns:
+                    in_flag = chunk["source_row"].astype("str").isin(flag)
+                    if in_flag.any():
+                        met = chunk.loc[in_flag]
+                        originals.setdefault(kind, []).append(met)
+                        unseen[kind].difference_update(met["source_row"].astype("str"))
+                        hit = acc["source_row"].isin(flag).to_numpy()
+                        kr.rejected += int(hit.sum())
+                        acc = acc.loc[~hit]
+                if len(acc):
+                    writer.write(kind, conform(kind, acc.assign(**prov)))
                     kr.accepted += len(acc)
                 if len(v.rejected):
                     kr.rejected += len(v.rejected_rows)
@@ -281,15 +300,15 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
             if validator.duplicates:
                 n = (f"{kind}: {validator.duplicates} duplicate row(s) on ({', '.join(S.KEYS[kind])}) rejected, "
                      f"the first occurrence kept")
-                fr.notes.append(n)
+                # the report lists them under the 'duplicate' rule; the warning says it once
                 warnings.warn(f"{path.name}: {n}", DuplicatePartWarning, stacklevel=4)
-        issues = _issues_frame(result.issues or [], plug)
         for kind, part in issues.groupby("kind", sort=False):
-            kr = fr.kinds.setdefault(kind, KindReport(kind)) if kind in S.KINDS else None
-            if kr is not None:
-                kr.rejected += part["source_row"].nunique()
+            if kind in S.KINDS:
+                # flagged rows absent from every table were dropped by the plugin: rejected too
+                fr.kinds.setdefault(kind, KindReport(kind)).rejected += len(unseen.get(kind, ()))
+            rows = pd.concat(originals[kind], ignore_index=True) if kind in originals else None
             tallies.setdefault(kind, _Tally()).add(part)
-            writer.write_rejected(kind, _rejected_table(part, None, prov))
+            writer.write_rejected(kind, _rejected_table(part, rows, prov))
         for kind, tally in tallies.items():
             if kind in fr.kinds:
                 fr.kinds[kind].reasons = tally.top()
@@ -339,6 +358,7 @@ def _read_isolated(plug, path: Path, vendor, timeout: float) -> ReadResult:
         try:
             status, payload = parent.recv()
         except EOFError:
+            proc.join(5)
             raise PluginError(f"its process died (exit code {proc.exitcode})") from None
     finally:
         if proc.is_alive():
@@ -376,7 +396,7 @@ def _rejected_table(reasons: pd.DataFrame, rows: pd.DataFrame | None, prov: dict
     if rows is not None and len(rows):
         first = rows.drop_duplicates("source_row", keep="first")
         text = first.to_json(orient="records", lines=True, default_handler=str, double_precision=15)
-        mapping = dict(zip(first["source_row"], text.splitlines()))
+        mapping = dict(zip(first["source_row"].astype("str"), text.splitlines()))
         out["row"] = out["source_row"].map(mapping)
     else:
         out["row"] = None

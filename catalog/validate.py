@@ -275,12 +275,18 @@ class _Failures:
         self.kind, self.n = kind, n
         self.bad = np.zeros(n, dtype=bool)
         self.parts: list[pd.DataFrame] = []
+        self._by_column: dict[str, np.ndarray] = {}
+
+    def failed(self, column: str) -> np.ndarray:
+        """Rows that already failed a check on ``column``."""
+        return self._by_column.get(column, np.zeros(self.n, dtype=bool))
 
     def add(self, mask: np.ndarray, column: str, values, rule: str, message: str, source_row: np.ndarray):
         idx = np.flatnonzero(mask)
         if idx.size == 0:
             return
         self.bad[idx] = True
+        self._by_column.setdefault(column, np.zeros(self.n, dtype=bool))[idx] = True
         vals = values[idx] if values is not None else np.full(idx.size, None, dtype=object)
         self.parts.append(
             pd.DataFrame(
@@ -420,7 +426,8 @@ class Validator:
                 values, numeric = _coerce(f, df[f.name], fail, src)
                 if f.required:
                     present = pd.Series(values).notna().to_numpy()
-                    fail.add(~present & ~fail.bad, f.name, None, "required",
+                    # a value that failed coercion is reported once, not also as missing
+                    fail.add(~present & ~fail.failed(f.name), f.name, None, "required",
                              f"{f.name} is required and empty", src)
             else:
                 values, numeric = _missing_column(f, n)

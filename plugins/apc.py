@@ -38,6 +38,7 @@ the lines of a file (pandas string methods), not value by value.
 
 from __future__ import annotations
 
+import io
 import re
 import warnings
 import zipfile
@@ -64,6 +65,9 @@ PACKAGE_NAME_RE = r"-B\d+$|\(\d+\)$"
 PACKAGE_CATEGORY_RE = r"Bundle|Bulk Pack"
 #: Products sold as a pair ("Hexo+ RH, 2 Pack", "Reversible ESC - LH, 2 Pack").
 PAIR_RE = r"(?i)\b(?:2|two)[ -]pack\b"
+
+#: Most columns a PER3 line may have (APC's newer files add metric and Mach columns).
+_PER3_MAX_COLS = 40
 
 _FAMILY_ORDER = (("MR", "MR"), ("SF", "SF"), ("E", "E"), ("F", "F"), ("R", "R"), ("M", "M"))
 
@@ -263,11 +267,15 @@ def read_per3(text: str, *, file_name: str, vendor: str | None = None) -> tuple[
     is_data = fixed.str.match(r"^\s*[-+]?\d") & rpm.notna()
     data = fixed[is_data]
     line_no = data.index.to_numpy() + 1
-    tok = data.str.split(expand=True)
-    ncol = tok.shape[1]
     cols = ["V", "J", "Pe", "Ct", "Cp", "PWR", "Torque", "Thrust"]
-    num = pd.DataFrame({c: pd.to_numeric(tok[i], errors="coerce") if i < ncol else np.nan
-                        for i, c in enumerate(cols)}, index=data.index)
+    if len(data):
+        # pandas' C parser splits the block lines; newer PER3 files have more columns after these 8.
+        tok = pd.read_csv(io.StringIO("\n".join(data.to_numpy())), sep=r"\s+", header=None,
+                          names=range(_PER3_MAX_COLS), dtype="str", keep_default_na=False, engine="c")
+        num = pd.DataFrame({c: pd.to_numeric(tok[i], errors="coerce").to_numpy() for i, c in enumerate(cols)},
+                           index=data.index)
+    else:
+        num = pd.DataFrame({c: pd.Series(dtype="float64") for c in cols})
     bad = num[["J", "Pe", "Ct", "Cp"]].isna().any(axis=1).to_numpy()
     issues = [
         RowIssue(f"line {n}", "J/Pe/Ct/Cp", v.strip(), "parse",
@@ -365,8 +373,6 @@ class ApcPlugin(VendorPlugin):
         return ReadResult(tables={"prop_performance": out}, issues=issues, notes=notes)
 
     def _read_csv(self, p: Path, text: str, vendor):
-        import io
-
         first = text.split("\n", 1)[0]
         sep = ";" if first.count(";") >= first.count(",") else ","
         try:

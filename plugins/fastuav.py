@@ -31,6 +31,13 @@ The files are ``;``-separated; which table a file holds is decided from its head
   block of the FAST-UAV file comes out at whole thousands, 1,000-13,000 rpm, as in
   APC's tables). Model names are rebuilt APC-style from D and P/D: "10x4.5MR". Ct
   and Cp are APC's; the Ct*/Cp* columns (SizingLab's normalisation) are not read.
+- ``APC_STATIC-data-all-props.csv`` (SizingLab droneapp-legacy) -> ``prop_performance``
+  at J = 0, APC computed static data for every APC prop, with its rpm. Ct and Cp are
+  printed to 2 decimals; thrust (0.01 lbf) and torque (0.01 in-lbf) carry more digits
+  above about 3,000 rpm, so each coefficient is recomputed from them
+  (CT = T / (rho n^2 D^4), CP = 2 pi Q / (rho n^2 D^5), rho = 1.225 kg/m^3, the density
+  APC's tables use) when that has the smaller relative rounding error, and taken as
+  printed otherwise. Model names are rebuilt APC-style: D x P + type + "-3"/"-4".
 
 Cell counts from a voltage: ``max_cells`` of motors and ESCs is the largest LiPo count
 whose nominal voltage (3.7 V/cell) does not exceed the rated voltage, so maxon's 6 V
@@ -63,8 +70,11 @@ _BATTERY = ("Voltage_V", "Capacity_mAh")
 _PERF = ("J_adv-ratio", "Ct", "Cp")
 _APC_MR = ("Product Name", "Ct_static")
 _APC = ("Product Name", "Diameter (METERS)")
+_STATIC = ("RPM", "THRUST(LBF)", "TORQUE(IN.LBF)", "Ct", "Cp")
 _KIND = {"motors": "motor", "escs": "esc", "batteries": "battery", "performance": "prop_performance",
-         "apc": "propeller", "apc_mr": "propeller"}
+         "apc": "propeller", "apc_mr": "propeller", "apc_static": "prop_performance"}
+#: Air density of APC's computed tables (checked: T / (Ct n^2 D^4) = 1.225 in their PER3 files) [kg/m^3]
+APC_DENSITY = 1.225
 
 
 def table_of(header: str) -> str | None:
@@ -78,6 +88,8 @@ def table_of(header: str) -> str | None:
         return "batteries"
     if all(c in cols for c in _PERF):
         return "performance"
+    if all(c in cols for c in _STATIC):
+        return "apc_static"
     if all(c in cols for c in _APC_MR):
         return "apc_mr"
     if all(c in cols for c in _APC):
@@ -110,13 +122,14 @@ def lipo_cells(voltage: pd.Series) -> pd.Series:
 
 
 class FastUavPlugin(VendorPlugin):
-    """FAST-UAV / SizingLab catalogue CSVs (motors, ESCs, batteries, APC propellers)."""
+    """FAST-UAV / SizingLab catalogue CSVs (motors, ESCs, batteries, APC propellers and performance)."""
 
     name = "fastuav"
     version = "1.0"
     description = "FAST-UAV (SizingLab) catalogue CSVs: motors, ESCs, LiPo packs, APC propellers and performance"
     kinds = ("motor", "esc", "battery", "propeller", "prop_performance")
-    patterns = ("Motors_Data*.csv", "ESC_data*.csv", "Batteries_Data*.csv", "APC_propellers*.csv", "Propeller_Data*.csv")
+    patterns = ("Motors_Data*.csv", "ESC_data*.csv", "Batteries_Data*.csv", "APC_propellers*.csv",
+                "Propeller_Data*.csv", "APC_STATIC*.csv")
 
     def sniff(self, path: Path) -> bool:
         p = Path(path)
@@ -202,7 +215,9 @@ class FastUavPlugin(VendorPlugin):
         cap = t.num("Capacity_mAh")
         c_cont = t.num("Discharge_Rate_C")
         series = pd.Series(np.round(volt.to_numpy(dtype="float64") / LIPO_NOMINAL), index=t.df.index).astype("Int64")
-        par = pd.to_numeric(model.str.extract(r"(?i)(?:(?<=\dS)|(?<![0-9a-z]))(\d{1,2})P(?![a-z])", expand=False), errors="coerce")
+        # "2P" or "4S2P", not the P ending a part number ("SLPB98188216P")
+        par_text = model.str.extract(r"(?i)(?:(?<=\dS)|(?<![0-9a-z]))(\d{1,2})P(?![a-z])", expand=False)
+        par = pd.to_numeric(par_text, errors="coerce")
         par = par.fillna(1).astype("Int64")
         generic = (model == "") | (model.str.lower() == brand.str.lower())
         built = (brand + " " + fmt_number(cap) + "mAh " + series.astype("str") + "S" + par.astype("str") + "P "
@@ -297,3 +312,46 @@ class FastUavPlugin(VendorPlugin):
                       for s in t.loc[unknown]]
             out = out.loc[~unknown].reset_index(drop=True)
         return ReadResult(tables={"prop_performance": out}, issues=issues, notes=notes)
+
+    def _apc_static(self, t, ref, vendor):
+        rpm = t.num("RPM")
+        d_in = t.num("DIAMETER(IN)")
+        p_in = t.num("PITCH(IN)")
+        blades = t.num("BLADE(nb)").round().astype("Int64")
+        kind = t.text("TYPE").replace({"NULL": ""})
+        dash = pd.Series(np.where(blades.fillna(2).to_numpy() > 2, "-" + blades.astype("str"), ""), index=t.df.index)
+        model = fmt_number(d_in) + "x" + fmt_number(p_in) + kind + dash
+        n = rpm / 60.0
+        d = d_in * u.INCH
+        thrust_lbf, torque = t.num("THRUST(LBF)"), t.num("TORQUE(IN.LBF)")
+        ct_printed, cp_printed = t.num("Ct"), t.num("Cp")
+        ct_full = thrust_lbf * u.POUND_FORCE / (APC_DENSITY * n**2 * d**4)
+        cp_full = 2.0 * np.pi * torque * u.INCH_POUND_FORCE / (APC_DENSITY * n**2 * d**5)
+        # Both are printed to 2 decimals; the one with the smaller relative rounding error wins
+        # (thrust/torque above about 3,000 rpm, the printed coefficient below).
+        ct = ct_full.where(thrust_lbf > ct_printed, ct_printed)
+        cp = cp_full.where(torque > cp_printed, cp_printed)
+        out = pd.DataFrame(
+            {
+                "vendor": vendor or "APC",
+                "model": model,
+                "diameter": d,
+                "pitch": p_in * u.INCH,
+                "blade_count": blades,
+                "rotational_speed": rpm * u.RPM,
+                "advance_ratio": 0.0,
+                "ct": ct,
+                "cp": cp,
+                "measured": False,
+                "source_ref": ref + ": APC computed static data (Ct, Cp from thrust and torque where these are "
+                                    "more precise)",
+                "source_row": t.loc,
+            }
+        )
+        recomputed = float(((thrust_lbf > ct_printed) & (torque > cp_printed)).mean()) if len(out) else 0.0
+        notes = [
+            "APC computed static data (measured=False); model names rebuilt APC-style from D, P, type and blades",
+            f"Ct and Cp printed to 2 decimals: recomputed from thrust and torque (rho = {APC_DENSITY} kg/m^3, APC's "
+            f"value) where those carry more digits ({recomputed:.0%} of the points), else as printed",
+        ]
+        return ReadResult(tables={"prop_performance": out}, notes=notes)

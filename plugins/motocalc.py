@@ -135,7 +135,9 @@ class MotoCalcPlugin(VendorPlugin):
     # ------------------------------------------------------------------ tables
 
     def _brushed(self, df, what, notes):
-        brushed = (df["BRUSHLESS"] == False).to_numpy() if "BRUSHLESS" in df.columns else np.zeros(len(df), bool)  # noqa: E712
+        flag = df["BRUSHLESS"] if "BRUSHLESS" in df.columns else pd.Series(None, index=df.index, dtype=object)
+        # True, False or None (unknown): only an explicit False is brushed
+        brushed = flag.astype("boolean").eq(False).fillna(False).to_numpy(dtype=bool)
         if self.include_brushed or not brushed.any():
             return np.zeros(len(df), dtype=bool)
         notes.append(f"{int(brushed.sum())} brushed {what} left out (brushless only by default; "

@@ -22,13 +22,14 @@ __all__ = [
     "merged_laws",
     "parse_laws_toml",
     "read_laws_file",
+    "FitOptions",
     "fit_law",
     "fit_lawset",
 ]
 
 
 def __getattr__(name):  # the fitting machinery imports scikit-learn: load it only when asked
-    if name in ("fit_law", "fit_lawset"):
+    if name in ("FitOptions", "fit_law", "fit_lawset"):
         from . import fit
 
         return getattr(fit, name)

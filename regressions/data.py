@@ -16,16 +16,13 @@ import pandas as pd
 
 from rotorbase.errors import LawError
 
-from .laws import Law
+from .laws import DERIVED_FEATURES, Law
 
 #: Nominal cell voltage per chemistry [V], used for stored energy when a row has none.
 NOMINAL_CELL_VOLTAGE = {"lipo": 3.7, "lihv": 3.8, "li-ion": 3.6, "liion": 3.6, "lifepo4": 3.2, "nimh": 1.2, "nicd": 1.2}
 
 #: Derived features: name -> (SI unit, description). Computed by :func:`add_derived`.
-DERIVED = {
-    "stored_energy": ("J", "capacity x series x nominal cell voltage (chemistry default when missing)"),
-    "max_power": ("W", "max_power, else max_current x max_voltage, else max_current x max_cells x 3.7 V"),
-}
+DERIVED = DERIVED_FEATURES
 
 
 @dataclass
@@ -131,7 +128,8 @@ def prepare(law: Law, df: pd.DataFrame) -> Prepared:
         if pd.api.types.is_numeric_dtype(g):
             group = g.to_numpy().astype(int) if np.all(np.mod(g.to_numpy(dtype=float), 1) == 0) else g.to_numpy()
         else:
-            group = g.astype("string").str.strip().to_numpy(dtype=object)
+            # text groups compare case-insensitively ("Carbon" and "carbon" are one material)
+            group = g.astype("string").str.strip().str.casefold().to_numpy(dtype=object)
     elif law.group is not None:
         group = np.zeros(0, dtype=object)
     return Prepared(x=x, y=y, group=group, rows=rows, n_input=n_input, n_filtered=n_filtered, exclusions=exclusions, notes=notes)

@@ -42,6 +42,12 @@ from rotorbase.errors import ExtrapolationWarning, LawError
 
 FORMS = ("linear", "power", "polynomial")
 
+#: Features computed from canonical columns when a law needs them (see :mod:`.data`): name -> (SI unit, rule).
+DERIVED_FEATURES = {
+    "stored_energy": ("J", "capacity x series x nominal cell voltage (chemistry default when missing)"),
+    "max_power": ("W", "max_power, else max_current x max_voltage, else max_current x max_cells x 3.7 V"),
+}
+
 # Units a law may be written in, as factors to SI (value_SI = value_law * factor).
 # Exact constants from rotorbase.units; anything else is resolved through pint.
 _UNIT_FACTORS = {
@@ -506,7 +512,7 @@ def _suggest(key: str, options) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
-def law_from_toml(name: str, t: Mapping, *, where: str) -> Law:
+def law_from_toml(name: str, t: Mapping, *, where: str, check_columns: bool = True) -> Law:
     """Build a :class:`Law` from one ``[laws.NAME]`` TOML table (values in the law's units)."""
     here = f"{where}: [laws.{name}]"
     if not isinstance(t, Mapping):
@@ -530,6 +536,8 @@ def law_from_toml(name: str, t: Mapping, *, where: str) -> Law:
         features = [features]
     if not isinstance(features, list) or not all(isinstance(f, str) for f in features):
         raise LawError(f"{here}: features must be a list of column names, e.g. features = [\"max_power\"]")
+    if check_columns:
+        _check_columns(here, str(t["kind"]), str(t["target"]), features, group)
     funits = t.get("feature_units", [""] * len(features))
     if isinstance(funits, str):
         funits = [funits]
@@ -602,6 +610,21 @@ def law_from_toml(name: str, t: Mapping, *, where: str) -> Law:
     return law
 
 
+def _check_columns(here: str, kind: str, target: str, features: list[str], group) -> None:
+    """Kind, target, features and group must name catalog columns (or derived features)."""
+    from rotorbase.catalog.schema import KINDS
+
+    if kind not in KINDS:
+        raise LawError(f"{here}: kind = {kind!r} is not a catalog kind{_suggest(kind, KINDS)}; the kinds are {', '.join(KINDS)}")
+    columns = [f.name for f in KINDS[kind]] + list(DERIVED_FEATURES)
+    for key, name in [("target", target), *(("features", f) for f in features), ("group", group)]:
+        if name is not None and name not in columns:
+            raise LawError(
+                f"{here}: {key} {name!r} is not a {kind} column{_suggest(name, columns)}; "
+                f"the {kind} columns are {', '.join(columns)}"
+            )
+
+
 def _group_key_from_toml(gname: str):
     try:
         return int(gname)
@@ -664,8 +687,13 @@ class LawFile:
     sets: dict = field(default_factory=dict)  # name -> {"description", "source", "laws": [...]}
 
 
-def parse_laws_toml(text: str, *, where: str = "laws TOML") -> LawFile:
-    """Parse a laws TOML document (the built-in file or a user's ``--laws-file``)."""
+def parse_laws_toml(text: str, *, where: str = "laws TOML", check_columns: bool = True) -> LawFile:
+    """Parse a laws TOML document (the built-in file or a user's ``--laws-file``).
+
+    ``check_columns`` checks kinds and column names against the catalog schema (it
+    imports pyarrow); the built-in file is checked by the test suite instead, so that
+    loading ``vu2019`` stays light for the sizing engine.
+    """
     import tomllib
 
     try:
@@ -682,7 +710,7 @@ def parse_laws_toml(text: str, *, where: str = "laws TOML") -> LawFile:
     laws_t = doc.get("laws", {})
     if not isinstance(laws_t, Mapping):
         raise LawError(f"{where}: laws must be tables, e.g. [laws.my_law]")
-    laws = {name: law_from_toml(name, t, where=where) for name, t in laws_t.items()}
+    laws = {name: law_from_toml(name, t, where=where, check_columns=check_columns) for name, t in laws_t.items()}
     sets = {}
     for sname, st in doc.get("sets", {}).items():
         swhere = f"{where}: [sets.{sname}]"

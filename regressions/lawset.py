@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import itertools
 import json
+import sys
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -46,10 +47,9 @@ def _as_array(x):
 
 def _like(y, *inputs):
     """Return a float for scalar inputs, else an array (a Series keeps its index)."""
-    import pandas as pd
-
+    pd = sys.modules.get("pandas")  # a Series input means pandas is loaded; never import it here
     for x in inputs:
-        if isinstance(x, pd.Series):
+        if pd is not None and isinstance(x, pd.Series):
             return pd.Series(np.broadcast_to(y, x.shape), index=x.index)
     y = np.asarray(y)
     return float(y) if y.ndim == 0 else y
@@ -223,6 +223,9 @@ class LawSet:
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(self.to_json() + "\n")
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; an artefact is an ordinary file
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -275,7 +278,7 @@ def _pack_rule(law: Law, series: int) -> tuple[list[tuple[int | str, int, float]
 def builtin_laws() -> LawFile:
     """The built-in laws and sets (``regressions/laws.toml``), parsed once."""
     text = resources.files("rotorbase.regressions").joinpath("laws.toml").read_text(encoding="utf-8")
-    return parse_laws_toml(text, where="built-in laws.toml")
+    return parse_laws_toml(text, where="built-in laws.toml", check_columns=False)
 
 
 def read_laws_file(path) -> LawFile:

@@ -67,7 +67,7 @@ def law_rows(law: Law, role: str | None = None) -> list[dict]:
                 "R2 fit space": gst.get("r2_fit"),
                 "R2": gst.get("r2", gst.get("r2_printed")),
                 "RMSE [target unit]": gst.get("rmse"),
-                "spread [log]": gst.get("spread", law.spread if g is None else None),
+                "spread [log]": gst.get("spread", law.spread),
                 "domain": domain_text(law, g),
                 "origin": law.origin,
                 "source": law.source,

@@ -108,7 +108,8 @@ class LowReynoldsAirfoil:
     * post-stall        flat plate: cl_fp = cd90 sin(alpha) cos(alpha),
       cd_fp = cd90 sin(alpha)**2 + cd_att(0); valid to +-180 deg;
     * blending          the attached values hold inside the stall angles x_s = cl_max/a,
-      and blend into the flat plate over ``stall_width`` with a tanh weight.
+      and blend into the flat plate over ``stall_width`` with a tanh weight; the drag
+      blends at ``drag_stall_ratio`` x_s (pressure drag rises before the lift stalls).
 
     Parameters
     ----------
@@ -128,6 +129,9 @@ class LowReynoldsAirfoil:
     cl_design : float            Lift coefficient at minimum drag. [-]
     cd90 : float                 Flat-plate normal-force coefficient at 90 deg. [-]
     stall_width : float          Width of the stall blending. [rad]
+    drag_stall_ratio : float     Drag leaves the attached polar at this fraction of the
+                                 stall angle (1: with the lift). At low Re trailing-edge
+                                 separation raises the pressure drag before cl_max. [-]
     mach_limit : float           Mach number where the Prandtl-Glauert factor is frozen. [-]
     re_min : float               Reynolds numbers below this are treated as this (keeps the
                                  power laws finite at a standing blade). [-]
@@ -155,6 +159,7 @@ class LowReynoldsAirfoil:
     cl_design: float = 0.5
     cd90: float = 2.0
     stall_width: float = np.deg2rad(3.0)
+    drag_stall_ratio: float = 1.0
     mach_limit: float = 0.7
     re_min: float = 1.0e3
 
@@ -190,10 +195,15 @@ class LowReynoldsAirfoil:
         x_hi = cl_hi / a
         x_lo = cl_lo / a
         w = 0.25 * (1.0 - np.tanh((x - x_hi) / self.stall_width)) * (1.0 + np.tanh((x - x_lo) / self.stall_width))
+        if self.drag_stall_ratio == 1.0:
+            wd = w
+        else:  # pressure drag rises before the lift stalls (trailing-edge separation)
+            k = self.drag_stall_ratio
+            wd = 0.25 * (1.0 - np.tanh((x - k * x_hi) / self.stall_width)) * (1.0 + np.tanh((x - k * x_lo) / self.stall_width))
         s2 = np.sin(2.0 * alpha)
         sin2 = 0.5 * (1.0 - np.cos(2.0 * alpha))
         cl = w * cl_att + (1.0 - w) * (0.5 * self.cd90 * s2)
-        cd = w * cd_att + (1.0 - w) * (self.cd90 * sin2 + cd0)
+        cd = wd * cd_att + (1.0 - wd) * (self.cd90 * sin2 + cd0)
         return cl, cd
 
 

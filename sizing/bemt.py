@@ -536,25 +536,32 @@ class _Elements:
         return f, dict(s=s, c=c, F=F, re=re, mach=mach, alpha=alpha, cl=cl, cd=cd, cn=cn, ct=ct, m=m)
 
 
-def _solve_chunk(el: _Elements, airfoil, xtol, max_iter):
+def _solve_chunk(el: _Elements, airfoil, xtol, max_iter, first_point=0, stations=None):
     n = el.r.size
     i_all = np.arange(n)
     lo, hi = _PHI_EPS, 0.5 * np.pi - _PHI_EPS
-    ends = np.concatenate([np.full(n, lo), np.full(n, hi), np.full(n, -lo), np.full(n, -hi)])
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        f_ends = el.evaluate(ends, np.tile(i_all, 4), airfoil).reshape(4, n)
-    fp_lo, fp_hi, fn_lo, fn_hi = f_ends
-    positive = (fp_lo > 0) & (fp_hi <= 0)
+        fp_lo, fp_hi = el.evaluate(np.repeat([lo, hi], n), np.tile(i_all, 2), airfoil).reshape(2, n)
+        positive = (fp_lo > 0) & (fp_hi <= 0)
+        # The negative-side ends are only needed where the positive bracket fails (rare).
+        fn_lo = np.full(n, np.nan)
+        fn_hi = np.full(n, np.nan)
+        other = np.flatnonzero(~positive)
+        if other.size:
+            f_n = el.evaluate(np.repeat([-lo, -hi], other.size), np.tile(other, 2), airfoil).reshape(2, -1)
+            fn_lo[other], fn_hi[other] = f_n
     # A zero-lift element at zero inflow (beta = alpha0) has its root between -eps and eps.
     middle = ~positive & (fp_lo <= 0) & (fn_lo >= 0)
-    negative = ~positive & ~middle & (fn_lo <= 0) & (fn_hi >= 0) & np.isfinite(fn_lo) & np.isfinite(fn_hi)
+    negative = ~positive & ~middle & (fn_lo <= 0) & (fn_hi >= 0)
     bad = ~(positive | middle | negative)
     if np.any(bad):
         p, e = np.divmod(np.flatnonzero(bad), el.shape[1])
-        pairs = ", ".join(f"(point {pi}, element {ei})" for pi, ei in list(zip(p.tolist(), e.tolist()))[:8])
+        pairs = ", ".join(f"(point {first_point + pi}, r/R = {stations[ei]:.3g})"
+                          for pi, ei in list(zip(p.tolist(), e.tolist()))[:8])
         raise ConvergenceError(
             f"BEM: no bracket of the inflow angle on {bad.sum()} of {n} blade elements: the residual has the same "
-            f"sign over (0, pi/2) and (-pi/2, 0) at {pairs}{' ...' if bad.sum() > 8 else ''} (per-chunk indices). "
+            f"sign over (0, pi/2) and (-pi/2, 0) at {pairs}{' ...' if bad.sum() > 8 else ''} (points in flat, "
+            "C order of the broadcast shape). "
             "The section polar or the operating point is not physical there (e.g. lift that does not fall "
             "off past stall, or a climb speed far above the blade speed); check the airfoil and the inputs"
         )
@@ -645,7 +652,7 @@ def _solve_flat(rotor, flat, out_shape, *, swirl, tip_loss, hub_loss, xtol, max_
     for start in range(0, P, rows):
         sl = slice(start, min(P, start + rows))
         el = _Elements(flat, sl, x, tip_loss, hub_loss, swirl)
-        phi, it, q, w2 = _solve_chunk(el, rotor.airfoil, xtol, max_iter)
+        phi, it, q, w2 = _solve_chunk(el, rotor.airfoil, xtol, max_iter, start, x)
         iters = max(iters, it)
         rho = np.repeat(flat["rho"][sl], N)
         # Blade-element loads per unit span, summed over the blades.

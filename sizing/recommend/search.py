@@ -31,7 +31,7 @@ import numpy as np
 
 from rotorbase.errors import RecommendError
 
-from .evaluate import LIMIT_NAMES, Parts, Requirements, _full_throttle, _hover, evaluate, feasible, first_failure, gtow
+from .evaluate import G, LIMIT_NAMES, Parts, Requirements, _full_throttle, _hover, evaluate, first_failure
 
 OBJECTIVES = ("mass", "hover-time", "cost", "pareto")
 UNKNOWN_COST = 1e12  # cost key offset for builds with an unknown price (ranked last)
@@ -255,6 +255,115 @@ def _level3(parts, req, im, ip, ib, virt):
     return met, bad
 
 
+class _Expander:
+    """Level 3: expands groups (pair x battery configuration) into real builds, evaluates
+    them, and keeps the selection (or the Pareto front) and its threshold up to date."""
+
+    def __init__(self, parts, req, compat, n_ok, objective, top, per_motor, per_pair, rejected, progress):
+        self.parts, self.req, self.compat, self.n_ok = parts, req, compat, n_ok
+        self.objective, self.top, self.per_motor, self.per_pair = objective, top, per_motor, per_pair
+        self.rejected, self.progress = rejected, progress
+        self.acc = _Accumulator()
+        self.threshold = np.inf
+        self.front = np.empty((0, 3))
+        self.evaluated = self.found = self.not_evaluated = 0
+        self.cloud = {"gtow": [], "hover_time": []}
+
+    def run(self, gm, gp, gb, bound, vec=None):
+        """Process groups in the order of ``bound``; False once the bound stops the search."""
+        order = np.argsort(bound, kind="stable")
+        gm, gp, gb, bound = gm[order], gp[order], gb[order], bound[order]
+        if vec is not None:
+            vec = vec[order]
+        pos = 0
+        while pos < gm.size:
+            if self.objective != "pareto" and bound[pos] > self.threshold:
+                self.not_evaluated += int(self.n_ok[gb[pos:]].sum())
+                return False
+            take = int(np.searchsorted(np.cumsum(self.n_ok[gb[pos:]]), CHUNK)) + 1
+            sl = slice(pos, pos + take)
+            pos += take
+            cm, cp_, cb = gm[sl], gp[sl], gb[sl]
+            if self.objective == "pareto":
+                skip = _dominated_by(self.front, vec[sl])
+            else:
+                skip = bound[sl] > self.threshold
+            self.not_evaluated += int(self.n_ok[cb[skip]].sum())
+            cm, cp_, cb = cm[~skip], cp_[~skip], cb[~skip]
+            if cm.size:
+                self._expand(cm, cp_, cb)
+        return True
+
+    def _expand(self, cm, cp_, cb):
+        parts, req = self.parts, self.req
+        rows, be = np.nonzero(self.compat[cb])  # row-major: the ESCs of each group, in order
+        bm, bp, bb = cm[rows], cp_[rows], cb[rows]
+        met = evaluate(parts, req, bm, bp, be, bb)
+        self.evaluated += bm.size
+        fail = first_failure(met["margins"])
+        for k in np.unique(fail[fail >= 0]):
+            self.rejected[LIMIT_NAMES[k]] += int((fail == k).sum())
+        ok = fail < 0
+        self.found += int(ok.sum())
+        self.cloud["gtow"].append(met["gtow"][ok])
+        self.cloud["hover_time"].append(met["hover_time"][ok])
+        acc = self.acc
+        acc.add((bm, bp, be, bb), met, ok)
+        if self.progress is not None:
+            self.progress(0)
+        if self.objective == "pareto":
+            v = _vectors(acc.metrics) if acc.size else np.empty((0, 3))
+            nd = _nondominated(v) if v.shape[0] else np.zeros(0, bool)
+            acc.keep(nd)
+            self.front = v[nd]
+        elif acc.size:
+            key = _key(self.objective, acc.metrics)
+            sel = _select(key, _combo_id(parts, *acc.idx), acc.idx[0], self.top, self.per_motor, _pair(parts, acc.idx), self.per_pair)
+            if sel.size >= self.top:
+                self.threshold = key[sel[-1]]
+                acc.keep(key <= self.threshold)
+
+
+def _level3_groups(parts, req, gm, gp, gb, virt, n_ok, rejected, objective):
+    """Level 2 on a batch of groups: drop the provably infeasible, return the bounds."""
+    met, bad = _level3(parts, req, gm, gp, gb, virt)
+    for k in np.unique(bad[bad >= 0]):
+        rejected[LIMIT_NAMES[k]] += int(n_ok[gb[bad == k]].sum())
+    keep = bad < 0
+    sub = {k: v[keep] for k, v in met.items() if k != "margins"}
+    if objective == "pareto":
+        return gm[keep], gp[keep], gb[keep], sub["gtow"], _vectors(sub)
+    return gm[keep], gp[keep], gb[keep], _key(objective, sub), None
+
+
+def prune_batteries(parts: Parts, req: Requirements, im, ip, virt_mass, n_ok):
+    """Battery configurations that cannot hold the mission with any pair (momentum bound).
+
+    No rotor hovers on less than the ideal induced power T^1.5 / sqrt(2 rho A) divided by
+    the best figure of merit any propeller table reaches, and the battery current is at
+    least P / V_oc, so the charge the mission draws is at least
+    sum_t t (N P_ideal(T_t) / FM_max + P_aux) / V_oc at the lightest take-off mass the
+    configuration allows. Configurations whose usable charge is below it are infeasible
+    for every pair and ESC.
+    """
+    bat, tab = parts.battery, parts.table
+    if im.size == 0:
+        return np.zeros(bat["mass"].size, dtype=bool)
+    fm = tab.ct**1.5 / (tab.cp * np.sqrt(np.pi / 2.0))
+    fm_max = float(np.nanmax(fm[np.unique(ip)]))
+    d_max = float(parts.prop["diameter"][ip].max())
+    area = np.pi * d_max**2 / 4.0
+    pair_mass = (parts.motor["mass"][im] + parts.prop["mass"][ip]).min()
+    n = req.rotor_count
+    m_lb = (req.fixed_mass + n * (pair_mass + virt_mass) + bat["mass"]) / req.closure_divisor
+    charge = np.zeros(bat["mass"].size)
+    for seg in req.mission_segments():  # a mission's few segments
+        t = np.maximum((m_lb - seg.mass_drop) * G * seg.thrust_ratio, 0.0) / n
+        p_ideal = t**1.5 / np.sqrt(2.0 * req.density * area) / fm_max
+        charge += seg.duration * (n * p_ideal + req.auxiliary_power) / bat["voltage"]
+    return (bat["capacity"] * req.usable_fraction < charge) & (n_ok > 0)
+
+
 def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, per_pair=1, exhaustive=False, progress=None, keep_cloud=True):
     """Exact top-N builds for ``objective`` (see module doc); ``exhaustive`` = brute force."""
     if objective not in OBJECTIVES:
@@ -276,97 +385,80 @@ def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_mot
     compat, *virt = _esc_compat(parts, req)
     n_ok = compat.sum(axis=1)
     rejected["cells_esc"] += int(im.size * (n_e * n_b - n_ok.sum()))
+    weak = prune_batteries(parts, req, im, ip, virt[0], n_ok)
+    rejected["endurance"] += int(im.size * n_ok[weak].sum())
+    live_b = np.flatnonzero((n_ok > 0) & ~weak)
+    ex = _Expander(parts, req, compat, n_ok, objective, top, per_motor, per_pair, rejected, progress)
+    if objective == "mass":
+        _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress)
+    else:
+        n_pairs, nb = im.size, live_b.size
+        step = max(1, CHUNK // max(nb, 1))
+        batches = []
+        for start in range(0, n_pairs, step):  # level 2 over every surviving group, in chunks
+            k = min(step, n_pairs - start)
+            gm, gp, gb = np.repeat(im[start : start + step], nb), np.repeat(ip[start : start + step], nb), np.tile(live_b, k)
+            batches.append(_level3_groups(parts, req, gm, gp, gb, virt, n_ok, rejected, objective))
+            if progress is not None:
+                progress(int(k * n_ok[live_b].sum()))
+        if batches:
+            cat = [np.concatenate([b[i] for b in batches]) for i in range(4)]
+            vec = np.concatenate([b[4] for b in batches]) if objective == "pareto" else None
+            ex.run(*cat, vec)
+    cl = {k: np.concatenate(v) if v else np.empty(0) for k, v in ex.cloud.items()}
+    return _finish(parts, ex.acc, objective, top, per_motor, per_pair, total, rejected, ex.not_evaluated, ex.evaluated, ex.found, cloud=cl)
 
-    # Level 2: every surviving pair x battery configuration, in chunks.
-    groups = {"im": [], "ip": [], "ib": [], "bound": [], "vec": []}
-    n_pairs = im.size
-    step = max(1, CHUNK // max(n_b, 1))
-    for start in range(0, n_pairs, step):
-        gm = np.repeat(im[start : start + step], n_b)
-        gp = np.repeat(ip[start : start + step], n_b)
-        gb = np.tile(np.arange(n_b), min(step, n_pairs - start))
-        usable = n_ok[gb] > 0
-        gm, gp, gb = gm[usable], gp[usable], gb[usable]
-        met, bad = _level3(parts, req, gm, gp, gb, virt)
-        for k in np.unique(bad[bad >= 0]):
-            rejected[LIMIT_NAMES[k]] += int(n_ok[gb[bad == k]].sum())
-        keep = bad < 0
-        groups["im"].append(gm[keep])
-        groups["ip"].append(gp[keep])
-        groups["ib"].append(gb[keep])
-        sub = {k: v[keep] for k, v in met.items() if k != "margins"}
-        if objective == "pareto":
-            groups["vec"].append(_vectors(sub))
-            groups["bound"].append(sub["gtow"])
-        else:
-            groups["bound"].append(_key(objective, sub))
-        if progress is not None:
-            progress(min(step, n_pairs - start) * n_b * n_e)
-    gm, gp, gb = (np.concatenate(groups[k]) if groups[k] else np.empty(0, np.intp) for k in ("im", "ip", "ib"))
-    bound = np.concatenate(groups["bound"]) if groups["bound"] else np.empty(0)
-    vec = np.concatenate(groups["vec"]) if groups["vec"] else np.empty((0, 3))
 
-    # Level 3: branch and bound over the groups in the order of their bound.
-    order = np.argsort(bound, kind="stable")
-    gm, gp, gb, bound = gm[order], gp[order], gb[order], bound[order]
-    if objective == "pareto":
-        vec = vec[order]
-    acc = _Accumulator()
-    evaluated = 0
-    threshold = np.inf
-    front = np.empty((0, 3))
-    pos = 0
-    not_evaluated = 0
-    found = 0
-    cloud = {"gtow": [], "hover_time": []}
-    while pos < gm.size:
-        if objective != "pareto" and bound[pos] > threshold:
-            not_evaluated += int(n_ok[gb[pos:]].sum())
+def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress, target=CHUNK * 4):
+    """Mass objective: groups in windows of increasing lower-bound GTOW.
+
+    The bound of group (pair j, configuration b) is additive,
+    (fixed + N (motor + prop)_j + (pack + N lightest ESC)_b) / (1 - s - w), so the groups
+    with a bound in (tau_prev, tau] are, per configuration, a contiguous run of the pairs
+    sorted by mass: no group above the current window is ever touched, and the search
+    ends as soon as the N-th listed build is no heavier than the window's top.
+    """
+    n = req.rotor_count
+    pm = n * (parts.motor["mass"][im] + parts.prop["mass"][ip])
+    order = np.argsort(pm, kind="stable")
+    im, ip, pm = im[order], ip[order], pm[order]
+    bm = parts.battery["mass"][live_b] + n * virt[0][live_b]
+    done = np.zeros(live_b.size, dtype=np.int64)
+    per_group = n_ok[live_b]
+
+    def counts(tau):
+        return np.searchsorted(pm, tau * req.closure_divisor - req.fixed_mass - bm, side="right")
+
+    tau_prev = -np.inf
+    top_tau = (req.fixed_mass + pm[-1] + bm.max()) / req.closure_divisor if pm.size and bm.size else -np.inf
+    while pm.size and bm.size and np.any(done < pm.size):
+        if ex.threshold <= tau_prev:
             break
-        # Take groups with about CHUNK builds.
-        counts = n_ok[gb[pos:]]
-        take = int(np.searchsorted(np.cumsum(counts), CHUNK)) + 1
-        sl = slice(pos, pos + take)
-        cm, cp_, cb = gm[sl], gp[sl], gb[sl]
-        if objective == "pareto":
-            dom = _dominated_by(front, vec[sl])
-            not_evaluated += int(n_ok[cb[dom]].sum())
-            cm, cp_, cb = cm[~dom], cp_[~dom], cb[~dom]
-        elif np.isfinite(threshold):
-            over = bound[sl] > threshold
-            not_evaluated += int(n_ok[cb[over]].sum())
-            cm, cp_, cb = cm[~over], cp_[~over], cb[~over]
-        pos += take
-        if cm.size == 0:
-            continue
-        rows, be = np.nonzero(compat[cb])  # row-major: the ESCs of each group, in order
-        bm, bp, bb = cm[rows], cp_[rows], cb[rows]
-        met = evaluate(parts, req, bm, bp, be, bb)
-        evaluated += bm.size
-        fail = first_failure(met["margins"])
-        for k in np.unique(fail[fail >= 0]):
-            rejected[LIMIT_NAMES[k]] += int((fail == k).sum())
-        ok = fail < 0
-        found += int(ok.sum())
-        cloud["gtow"].append(met["gtow"][ok])
-        cloud["hover_time"].append(met["hover_time"][ok])
-        acc.add((bm, bp, be, bb), met, ok)
-        if progress is not None:
-            progress(0)
-        if objective == "pareto":
-            v = _vectors(acc.metrics) if acc.size else np.empty((0, 3))
-            nd = _nondominated(v) if v.shape[0] else np.zeros(0, bool)
-            acc.keep(nd)
-            front = v[nd]
+        # The next window: about `target` groups (bisection on tau; counts are monotone).
+        lo, hi = max(tau_prev, 0.0), top_tau
+        if int((counts(hi) - done).sum()) > target:
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if int((counts(mid) - done).sum()) > target:
+                    hi = mid
+                else:
+                    lo = mid
+            tau = lo if int((counts(lo) - done).sum()) > 0 else hi
         else:
-            key = _key(objective, acc.metrics)
-            cid = _combo_id(parts, *acc.idx)
-            sel = _select(key, cid, acc.idx[0], top, per_motor, _pair(parts, acc.idx), per_pair)
-            if sel.size >= top:
-                threshold = key[sel[-1]]
-                acc.keep(key <= threshold)
-    cl = {k: np.concatenate(v) if v else np.empty(0) for k, v in cloud.items()}
-    return _finish(parts, acc, objective, top, per_motor, per_pair, total, rejected, not_evaluated, evaluated, found, cloud=cl)
+            tau = hi
+        cnt = np.maximum(counts(tau), done)
+        new = cnt - done
+        cb_idx = np.repeat(np.arange(live_b.size), new)
+        offs = np.arange(cb_idx.size) - np.repeat(np.cumsum(new) - new, new) + done[cb_idx]
+        gm, gp, gb = im[offs], ip[offs], live_b[cb_idx]
+        if gm.size:
+            g = _level3_groups(parts, req, gm, gp, gb, virt, n_ok, rejected, "mass")
+            ex.run(*g[:4])
+        if progress is not None:
+            progress(int((new * per_group).sum()))
+        done = cnt
+        tau_prev = tau
+    ex.not_evaluated += int(((pm.size - done) * per_group).sum())
 
 
 def _finish(parts, acc, objective, top, per_motor, per_pair, total, rejected, not_evaluated, evaluated, found, cloud=None):

@@ -166,3 +166,15 @@ def test_every_command_and_option_has_help(run, path, cmd):
     r = run(*path, "--help")
     assert r.exit_code == 0 and "Usage:" in r.stdout
     assert run(*path, "-h").exit_code == 0
+
+
+def test_battery_capacity_and_cells_filters(run, tmp_path):
+    f = tmp_path / "src" / "battery__packs.fake"
+    f.parent.mkdir(parents=True, exist_ok=True)
+    f.write_text("vendor,model,chemistry,series,parallel,capacity,mass\n"
+                 "Tattu,6S 16000,LiPo,6,1,57600,1.9\nTattu,12S 16000,LiPo,12,1,57600,3.8\nTattu,6S 5000,LiPo,6,1,18000,0.7\n")
+    assert run("catalog", "ingest", f).exit_code == 0
+    r = run("catalog", "list", "battery", "--no-bundled", "--capacity", "10000mAh:", "--cells", "6", "--json")
+    assert [x["model"] for x in json.loads(r.stdout)] == ["6S 16000"]
+    r = run("catalog", "list", "battery", "--no-bundled", "--capacity", "10Ah:20Ah")
+    assert "capacity [mAh]" in r.stdout and "16000" in r.stdout and "5000" not in r.stdout

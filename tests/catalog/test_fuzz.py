@@ -86,3 +86,53 @@ def test_parquet_round_trip_keeps_schema_and_values(tmp_path, df):
     back = to_pandas(pq.read_table(path))
     assert pq.read_schema(path).equals(S.arrow_schema("motor"), check_metadata=True)
     pd.testing.assert_frame_equal(back, acc[[f.name for f in S.fields("motor")]], check_dtype=True)
+
+
+MAPPING = 'kind = "motor"\n[columns]\nvendor = "vendor"\nmodel = "model"\nkv = { column = "kv", unit = "rpm/V" }\nmass = { column = "mass", unit = "g" }\n'
+GOOD_CSV = b"vendor,model,kv,mass\nT-Motor,U8II KV100,100,240\nKDE,KDE7208XF-135,135,300\n"
+
+
+@st.composite
+def damaged_files(draw):
+    how = draw(st.sampled_from(["truncate", "garbage", "splice", "encoding", "empty"]))
+    if how == "truncate":
+        return GOOD_CSV[: draw(st.integers(0, len(GOOD_CSV)))]
+    if how == "garbage":
+        return draw(st.binary(max_size=200))
+    if how == "splice":
+        at = draw(st.integers(0, len(GOOD_CSV)))
+        return GOOD_CSV[:at] + draw(st.binary(max_size=40)) + GOOD_CSV[at:]
+    if how == "encoding":
+        return "vendor,model,kv,mass\nMÿtor,Ü8 KV100,100,240\n".encode(draw(st.sampled_from(["utf-16", "latin-1", "cp1252"])))
+    return b""
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(damaged_files())
+def test_damaged_csv_never_crashes_nor_corrupts(tmp_path_factory, data):
+    """Through the real csv plugin: a damaged file is reported, never a traceback, and the
+    catalog stays readable with the rows it had."""
+    from rotorbase.catalog import Catalog
+    from rotorbase.plugins import registry
+
+    if "csv" not in registry.plugins():
+        import pytest
+
+        pytest.skip("the csv plugin is not installed")
+    d = tmp_path_factory.mktemp("fuzz")
+    good, bad = d / "good.csv", d / "bad.csv"
+    good.write_bytes(GOOD_CSV)
+    bad.write_bytes(data)
+    for p in (good, bad):
+        (d / f"{p.stem}.toml").write_text(MAPPING)
+    cat = Catalog.open(d / "cat", include_bundled=False)
+    cat.ingest([good], plugin="csv")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rep = cat.ingest([bad], plugin="csv")
+    f = rep.files[0]
+    assert f.status in ("ingested", "failed") and (f.status == "ingested" or f.error)
+    df = cat.table("motor")
+    kept = "bad.csv" if data == GOOD_CSV else "good.csv"  # the same bytes are the same source
+    assert set(df.loc[df["source_file"] == kept, "model"]) == {"U8II KV100", "KDE7208XF-135"}
+    assert (df["mass"] > 0).all() and np.isfinite(df["kv"]).all()

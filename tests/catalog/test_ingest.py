@@ -3,6 +3,7 @@ issues and provenance, the report."""
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 
@@ -73,7 +74,17 @@ def test_plugin_issues_become_rejected_rows(tmp_path, fake_plugins):
     assert k.rejected == 1 and any(r.rule == "parse" for r in k.reasons)
     rej = cat.rejected("motor")
     assert rej[["source_row", "rule", "value"]].values.tolist() == [["line 3", "parse", "=1+1"]]
+    assert json.loads(rej["row"].iloc[0])["model"] == "b"  # the original row is kept with the reason
+    assert cat.table("motor")["model"].tolist() == ["a"]  # a row with an unreadable cell is not accepted
     assert rep.files[0].notes[0] == "read by the fake plugin"
+
+
+def test_flagged_row_counted_once_whatever_else_fails(tmp_path, fake_plugins):
+    f = fakeplug.write(tmp_path / "motor__both.fake", "vendor,model,kv,mass,bad_cell\nA,a,10,-1,x\nA,b,10,0.1,\n")
+    rep = _cat(tmp_path).ingest([f])
+    k = rep.files[0].kinds["motor"]
+    assert (k.accepted, k.rejected) == (1, 1)
+    assert {r.rule for r in k.reasons} == {"parse", "mass_positive"}
 
 
 def test_report_shapes(tmp_path, fake_plugins, motor_file):

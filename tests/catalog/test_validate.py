@@ -160,13 +160,15 @@ def test_all_failures_reported_at_once():
         dict(GOOD["motor"], model="b"),
         dict(GOOD["motor"], model="c", winding_resistance=0.0, max_cells=2),  # two
         dict(GOOD["motor"], model="d"),
+        dict(GOOD["motor"], model="e", vendor=None, kv=-1.0),  # a missing required value and a rule
     ]
     df = pd.DataFrame(rows, dtype=object)
     accepted, rejected = validate("motor", df)
     assert list(accepted["model"]) == ["b", "d"]
     got = set(zip(rejected["source_row"], rejected["rule"]))
     assert got == {("row 1", "mass_positive"), ("row 1", "type"), ("row 1", "poles_even"),
-                   ("row 3", "resistance_positive"), ("row 3", "cells_ordered")}
+                   ("row 3", "resistance_positive"), ("row 3", "cells_ordered"),
+                   ("row 5", "required"), ("row 5", "kv_positive")}
     # the value as the source gave it
     assert rejected.loc[rejected["rule"] == "type", "value"].tolist() == ["x"]
 

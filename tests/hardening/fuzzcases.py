@@ -99,7 +99,8 @@ def cases(draw):
     rows = draw(motor_rows())
     text = csv_text(HEADER, rows)
     mapping = GOOD_MAPPING
-    n = len(rows)
+    # a bare CR or LF in a cell is a line break to a text reader: no longer the same rows
+    n = None if any(("\r" in c or "\n" in c) for r in rows for c in r) else len(rows)
     if kind == "encoding":
         enc = draw(st.sampled_from(["utf-16", "utf-16-le", "latin-1", "cp1252", "utf-8-sig", "utf-32"]))
         data = text.encode(enc, errors="replace")
@@ -193,7 +194,10 @@ def check_case(cat: Catalog, work: Path, case: Case) -> str:
     assert (values > 0).all() and all(math.isfinite(v) for v in values.ravel()), "impossible values were accepted"
     if fr.accepted + fr.rejected:
         rejected = cat.rejected("motor", source="fuzz.csv")
-        assert rejected["source_row"].nunique() == fr.rejected
+        # each rejected row has its reasons kept; an accepted row may also carry a cell
+        # problem (an optional column left missing), which is kept but is no rejection
+        not_kept = set(rejected["source_row"]) - set(fuzz_rows["source_row"])
+        assert len(not_kept) == fr.rejected, (len(not_kept), fr.rejected)
         assert rejected["rule"].notna().all() and rejected["message"].str.len().gt(0).all()
     if case.rows is not None:  # a well-formed table: every row is accounted for, kept or rejected
         assert fr.accepted + fr.rejected == case.rows, (fr.accepted, fr.rejected, case.rows)

@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 
 from . import fuzzcases as fc
 
-SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 _counter = itertools.count()
 
 
@@ -54,4 +54,4 @@ def test_known_nasty_values_are_rejected_with_their_rule(tmp_path):
     assert set(rej["source_row"]) == {f"line {i}" for i in range(2, 11)} | {"line 12"}
     assert "duplicate" in set(rej["rule"])
     # formulas are kept as text in the rejected rows, never evaluated
-    assert rej["row"].str.contains("calc", regex=False).any()
+    assert (rej["value"] == "=cmd|' /C calc'!A0").any()

@@ -107,6 +107,25 @@ def test_unreadable_number_is_an_issue(tmp_path):
     assert [(i.source_row, i.column, i.value, i.rule) for i in r.issues] == [("line 3", "Mass_g", "heavy", "parse")]
 
 
+def test_apc_static_coefficients_from_thrust_and_torque(tmp_path):
+    head = ("LINE;COMP;TYPE;RPM;DIAMETER(IN);PITCH(IN);BLADE(nb);THRUST(LBF);POWER(HP);TORQUE(IN.LBF);Cp;Ct;"
+            "AREA(m^2);THRUST(N);POWER(W);ANGLE;EFF;N.D")
+    f = _write(tmp_path / "APC_STATIC.csv", [
+        head,
+        "1;1;MR;1000;10;4.5;2;0.03;0.01;0.02;0.04;0.11;0.05;0.13;7.457;0.45;60;10000",
+        "2;1;MR;10000;10;4.5;2;3.33;0.36;2.30;0.05;0.12;0.05;14.81;268;0.45;60;100000",
+        "3;2;NULL;9000;9;6;3;2.50;0.30;2.00;0.07;0.14;0.04;11.12;224;0.67;60;81000",
+    ])
+    p = FastUavPlugin().read(f).tables["prop_performance"]
+    assert p["model"].tolist() == ["10x4.5MR", "10x4.5MR", "9x6-3"]
+    d, n = 0.254, 10000 / 60
+    # 1000 rpm: 0.03 lbf is coarser than the printed 0.11, so the printed values are kept
+    assert_allclose([p["ct"].iloc[0], p["cp"].iloc[0]], [0.11, 0.04])
+    assert_allclose(p["ct"].iloc[1], 3.33 * u.POUND_FORCE / (1.225 * n**2 * d**4), rtol=1e-12)
+    assert_allclose(p["cp"].iloc[1], 2 * np.pi * 2.30 * u.INCH_POUND_FORCE / (1.225 * n**2 * d**5), rtol=1e-12)
+    assert p["blade_count"].tolist() == [2, 2, 3] and (p["advance_ratio"] == 0).all()
+
+
 def test_header_decides_not_the_name(tmp_path, motors_csv):
     renamed = tmp_path / "whatever.csv"
     renamed.write_bytes(motors_csv.read_bytes())
@@ -191,6 +210,16 @@ def test_real_propeller_data_rpm(fast):
     assert_allclose(rpm.iloc[0], 2000.0)
     # APC's PER3 file for this prop prints Ct 0.1102, Cp 0.0428 at J=0, 2000 rpm
     assert_allclose([first["ct"], first["cp"]], [0.1102, 0.0428])
+
+
+def test_real_apc_static(shared_data):
+    r = FastUavPlugin().read(shared_data / "droneapp_legacy" / "APC_STATIC-data-all-props.csv")
+    p = r.tables["prop_performance"]
+    assert len(p) == 9498 and p["source_row"].is_unique  # data README: 9,498 rows, 485 props
+    mr = p[p["model"] == "10x4.5MR"].set_index(p.loc[p["model"] == "10x4.5MR", "rotational_speed"] / u.RPM)
+    # APC's PER3 file of the same prop prints Ct 0.1154 at 10,000 rpm, J = 0; the
+    # recomputed value agrees to the 0.01 lbf rounding of the thrust (about 0.3 % here)
+    assert_allclose(mr.loc[10000.0, "ct"], 0.1154, rtol=5e-3)
 
 
 def test_real_conformance(shared_data):

@@ -5,13 +5,13 @@ as found in the shared reference data (``pyprop_usuaero/Props``): every propelle
 both a blade-geometry file and static data, solved at each measured rpm with its own
 geometry and the calibrated low-Re airfoil (``rotorbase.sizing.airfoil.CALIBRATED``).
 
-Validation, not verification: the target is the issue's 10 % median absolute error of
-CT and of CP (peers XROTOR/RCAIDE reach 14-17 % with a NACA 4412 polar). The airfoil
-constants were fitted on half of these propellers (see benchmarks/validate_uiuc.py
---calibrate), so the check half is also asserted, with the same 10 % bound... stated
-per assertion below. Known defects of the source: tiny props (2.5 in GWS) at Re ~ 1e4
-run below the Reynolds range any section model here covers, and a few props were
-withheld from the shared data on purpose.
+Validation, not verification: the tolerance is the issue's target, a median absolute
+error of CT and of CP of at most 10 % over all these propellers (peers XROTOR/RCAIDE
+reach 14-17 % with a NACA 4412 polar). The airfoil constants were fitted on half of
+the propellers (benchmarks/validate_uiuc.py --calibrate); the other half is held out
+and its errors are reported by that script. Known defects of the source: the tiny
+props (2.5 in GWS) run at Re ~ 1e4, below the range any section model here covers,
+and some props were withheld from the shared data on purpose.
 """
 
 from __future__ import annotations

@@ -305,3 +305,17 @@ def test_two_feature_power_law_pack_resistance(lf):
     np.testing.assert_allclose([co["exponent_0"], co["exponent_1"]], [-1.009, 1.0], atol=0.01)
     ls = fit_lawset({"battery": df}, [lf.laws["battery_resistance_cs"]], FitOptions(bootstrap=0)).lawset
     np.testing.assert_allclose(ls.battery_resistance(10000 * u.MAH, 12), 16.797 * 10000**-1.009 * 12, rtol=2e-2)
+
+
+def test_text_groups_are_case_insensitive(lf):
+    # power law per material, m = k D^3; exact data so the exponent is recovered to rounding
+    rng = np.random.default_rng(15)
+    d = rng.uniform(5, 30, 90)
+    mat = np.array(["Carbon", "carbon ", "wood"] * 30)
+    k = np.where(np.char.lower(np.char.strip(mat)) == "carbon", 0.005, 0.008)
+    df = pd.DataFrame({"diameter": d * u.INCH, "mass": k * d**3 * u.GRAM, "material": mat})
+    res = fit_law(lf.laws["propeller_mass_material"], df, FitOptions(bootstrap=0))
+    assert set(res.law.groups) == {"carbon", "wood"}
+    np.testing.assert_allclose(res.law.coef("carbon")["exponent"], 3.0, rtol=1e-9)
+    np.testing.assert_allclose(res.law.predict(diameter=np.array([0.254, 0.254]), group=np.array(["CARBON", "Wood"])),
+                               np.array([0.005, 0.008]) * 1000 * u.GRAM, rtol=1e-9)

@@ -84,6 +84,8 @@ def test_user_definition_is_fittable_with_its_units_and_filters(tmp_path):
         ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kv"]\nfeature_units = ["rpm/V"]\nform = "power"\nfilters = { kv = true }', r"filters.kv = True is not understood"),
         ('[laws.x]\nkind = "battery"\ntarget = "mass"\nfeatures = ["capacity"]\nfeature_units = ["mAh"]\nform = "linear"\n[laws.x.groups.3]\nslope = 1.0\nintercept = 0.0', r"\[groups\] tables need a group key"),
         ("[laws.x\nkind = 1", r"is not valid TOML"),
+        ('[laws.x]\nkind = "motors"\ntarget = "mass"\nfeatures = ["kv"]\nform = "power"', r"kind = 'motors' is not a catalog kind \(did you mean 'motor'\?\)"),
+        ('[laws.x]\nkind = "motor"\ntarget = "mass"\nfeatures = ["kvv"]\nform = "power"', r"features 'kvv' is not a motor column \(did you mean 'kv'\?\)"),
         ('[law.x]\nkind = "motor"', r"unknown top-level key 'law' \(did you mean 'laws'\?\)"),
     ],
 )
@@ -93,6 +95,11 @@ def test_bad_toml_names_key_and_fix(body, message):
 
 
 def test_builtin_file_is_valid_and_complete():
+    from importlib import resources
+
+    # the built-in file is parsed without the schema check at run time: check it here
+    text = resources.files("rotorbase.regressions").joinpath("laws.toml").read_text(encoding="utf-8")
+    parse_laws_toml(text, where="laws.toml", check_columns=True)
     lf = builtin_laws()
     assert lf.sets["vu2019"]["laws"][0] == "motor_mass"
     for name in lf.sets["extended"]["laws"]:

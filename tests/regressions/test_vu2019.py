@@ -101,3 +101,12 @@ def test_spread_and_roles(laws):
         assert laws.spread(role) > 0
     with pytest.raises(LawError, match="no law for 'motor_no_load_current'"):
         laws.motor_no_load_current(0.2)
+
+
+def test_series_in_series_out(laws):
+    import pandas as pd
+
+    p = pd.Series([781.5, 100.0], index=["mg1", "small"])
+    out = laws.motor_mass(p)
+    assert isinstance(out, pd.Series) and list(out.index) == ["mg1", "small"]
+    np.testing.assert_allclose(out["mg1"], 0.2342, rtol=RTOL)
