@@ -354,6 +354,11 @@ class Catalog:
             except FileNotFoundError:
                 if attempt == 2:
                     raise CatalogError(f"catalog {self.root} kept changing while being read; try again") from None
+            except (pa.ArrowException, OSError) as exc:  # a damaged file: say so, no traceback
+                raise CatalogError(
+                    f"cannot read catalog {self.root}: {exc}; a catalog file is damaged: re-ingest the sources "
+                    f"into a new --catalog directory (the previous snapshot may still be intact under snapshots/)"
+                ) from None
 
     # ------------------------------------------------------------------ readers
     def table(self, kind: str, *, filters: dict | None = None, columns: list[str] | None = None) -> pd.DataFrame:

@@ -207,9 +207,31 @@ class LowReynoldsAirfoil:
         return cl, cd
 
 
-#: Constants of :class:`LowReynoldsAirfoil` calibrated on UIUC static tests.
-#: Placeholder replaced below by the calibration result.
-CALIBRATED = LowReynoldsAirfoil()
+#: :class:`LowReynoldsAirfoil` with its global constants calibrated on measured UIUC static
+#: tests (volumes 1-2: the propellers with a geometry file and static data). How: the BEMT
+#: of rotorbase.sizing.bemt with each propeller's measured geometry, tip/hub loss and swirl,
+#: at every measured rpm; Nelder-Mead on the constants below, minimising the larger of the
+#: median |CT| and |CP| errors plus a mean absolute log error, over the "fit" half of the
+#: propellers only (CRC32 of the model name even; the other half is held out). The search
+#: started from thin-cambered-plate values (0.9 x 2 pi, -3 deg, cl_max 1.2, cd_min 0.02,
+#: laminar Re^-0.5) and was refined in stages. Reproduce (re-runs the search from these
+#: values on the fit half and prints the errors of both halves):
+#:     python benchmarks/validate_uiuc.py --calibrate
+#: Never tuned per propeller: the same constants serve every rotor.
+CALIBRATED = LowReynoldsAirfoil(
+    lift_slope=6.1824,  # [1/rad] at Re = 1e5 (0.98 x 2 pi)
+    alpha0=-0.061823,  # [rad] = -3.54 deg
+    lift_re_exponent=0.12937,
+    cl_max=1.9046,
+    cl_max_re_exponent=0.025413,
+    cd_min=0.025920,  # at Re = 1e5
+    drag_re_exponent=0.50033,  # the fit returns the laminar 0.5
+    drag_bucket=0.055011,
+    cl_design=0.47700,
+    cd90=2.0337,  # the 2-D flat-plate value (~2)
+    stall_width=0.020346,  # [rad] = 1.17 deg
+    drag_stall_ratio=0.70066,
+)
 
 
 def calibrated_airfoil() -> LowReynoldsAirfoil:

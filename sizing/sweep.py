@@ -409,7 +409,8 @@ def _done_chunks(partial: Path, fingerprint: str) -> dict[int, Path]:
     return {int(f.stem.split("-")[1]): f for f in partial.glob("chunk-*.parquet")}
 
 
-def run_sweep(sweep: Sweep, out, *, scheduler: str | None = None, restart: bool = False, progress: bool = False) -> pd.DataFrame:
+def run_sweep(sweep: Sweep, out, *, scheduler: str | None = None, restart: bool = False, progress: bool = False,
+              tables: dict | None = None) -> pd.DataFrame:
     """Run ``sweep``, writing ``out`` (Parquet); resume from ``<out>.partial`` if there.
 
     Parameters
@@ -418,6 +419,9 @@ def run_sweep(sweep: Sweep, out, *, scheduler: str | None = None, restart: bool 
         None runs serially in this process; "local[:N]" starts a dask LocalCluster of
         N worker processes (default: the machine's cores); anything else is the address
         of a running dask scheduler (``tcp://host:8786``).
+    tables : dict, optional
+        Catalog tables (kind -> canonical DataFrame) for the recommend step; default:
+        read once from the sweep's ``[recommend] catalog`` and sent to every worker.
     """
     import shutil
 
@@ -435,7 +439,8 @@ def run_sweep(sweep: Sweep, out, *, scheduler: str | None = None, restart: bool 
     tasks = sweep.tasks()
     todo = [(i, t) for i, t in enumerate(tasks) if i not in done]
     bar = _bar(progress, total=sweep.size, initial=sum(len(tasks[i]) for i in done))
-    tables = _load_tables(sweep.recommend) if todo else None
+    if tables is None and todo:
+        tables = _load_tables(sweep.recommend)
 
     def finished(i, df):
         _atomic_parquet(df, partial / f"chunk-{i:06d}.parquet")

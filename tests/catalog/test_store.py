@@ -44,7 +44,7 @@ def test_round_trip_keeps_schema_units_and_provenance(tmp_path, fake_plugins, mo
     assert u8["source_sha256"] == __import__("hashlib").sha256(motor_file.read_bytes()).hexdigest()
     assert u8["source_row"] == "line 2" and str(u8["ingested_at"].tz) == "UTC"
     assert list(df.columns) == [f.name for f in S.fields("motor")]
-    parquet = [p for p in _files(cat) if p.suffix == ".parquet" and "/motor/" in p.as_posix()]
+    parquet = [p for p in _files(cat) if p.suffix == ".parquet" and "/motor/vendor=" in p.as_posix()]
     sch = pq.read_schema(parquet[0])
     assert sch.field("mass").metadata[b"unit"] == b"kg" and sch.field("mass").metadata[b"display_unit"] == b"g"
     assert sch.field("kv").metadata[b"unit"] == b"rad/(s*V)"
@@ -101,7 +101,7 @@ def test_vendor_names_never_escape(tmp_path, fake_plugins):
     outside = [p for p in tmp_path.rglob("*") if p.is_file() and not p.resolve().is_relative_to(root)
                and "src" not in p.parts]
     assert outside == []
-    parts = {p.parent.name for p in cat.root.rglob("*.parquet") if "/motor/" in p.as_posix()}
+    parts = {p.parent.name for p in cat.root.rglob("*.parquet") if "/motor/vendor=" in p.as_posix()}
     assert len(parts) == len(evil), "one partition per distinct vendor, case kept apart"
     assert all(p.startswith("vendor=") and "/" not in p and ".." not in p for p in parts)
     assert all(len(p.encode()) < 255 for p in parts)
@@ -320,3 +320,14 @@ def test_big_table_streams_in_chunks(tmp_path, fake_plugins):
     assert (k.accepted, k.rejected) == (n, 1)  # the duplicate in the last chunk is found
     df = cat.table("motor")
     assert len(df) == n and np.array_equal(np.sort(df["model"].str[1:].astype(int)), np.arange(n))
+
+
+def test_damaged_parquet_file_is_a_clear_error(tmp_path, fake_plugins, motor_file):
+    cat = _cat(tmp_path)
+    cat.ingest([motor_file])
+    victim = next(p for p in cat.root.rglob("*.parquet") if "/motor/vendor=" in p.as_posix())
+    data = victim.read_bytes()
+    victim.unlink()  # break the hard link: the staged copy elsewhere is not touched
+    victim.write_bytes(data[: len(data) // 2])
+    with pytest.raises(CatalogError, match="damaged"):
+        cat.table("motor")

@@ -202,3 +202,32 @@ def check_case(cat: Catalog, work: Path, case: Case) -> str:
     if case.rows is not None:  # a well-formed table: every row is accounted for, kept or rejected
         assert fr.accepted + fr.rejected == case.rows, (fr.accepted, fr.rejected, case.rows)
     return "ingested" if fr.accepted else "empty"
+
+
+def write_synthetic_motors(path: Path, n: int, *, seed: int = 0, vendors: int = 50, chunk: int = 200_000) -> Path:
+    """A plausible motor table of ``n`` rows (``path``) with its mapping beside it.
+
+    Written in chunks, so that generating a million rows needs little memory.
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        fh.write(",".join(HEADER) + "\n")
+        for start in range(0, n, chunk):
+            k = min(chunk, n - start)
+            idx = np.arange(start, start + k)
+            pd.DataFrame(
+                {
+                    "vendor": pd.Series(idx % vendors).map(lambda v: f"Vendor{v:03d}"),
+                    "model": "M" + pd.Series(idx).astype(str),
+                    "kv": rng.uniform(50, 3000, k).round(1),
+                    "mass": rng.uniform(20, 900, k).round(1),
+                    "rm": rng.uniform(5, 500, k).round(1),
+                    "io": rng.uniform(0.1, 3, k).round(2),
+                    "imax": rng.uniform(5, 120, k).round(1),
+                }
+            ).to_csv(fh, header=False, index=False, lineterminator="\n")
+    path.with_suffix(".toml").write_text(GOOD_MAPPING, encoding="utf-8")
+    return path
