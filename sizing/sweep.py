@@ -515,7 +515,7 @@ def _run_dask(todo, sweep: Sweep, tables, scheduler: str, finished) -> None:
                 "--scheduler at its address (tcp://host:8786), or use --scheduler local"
             ) from None
     try:
-        shared = client.scatter(tables, broadcast=True) if tables is not None else None
+        shared = client.scatter(tables, broadcast=True) if tables is not None and sweep.recommend else None
         futures = {}
         for i, t in todo:
             fut = client.submit(run_chunk, t, sweep.base, sweep.base_source, sweep.recommend, shared, pure=False)

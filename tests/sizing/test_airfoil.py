@@ -33,13 +33,16 @@ def test_prandtl_glauert_and_limit():
 
 @pytest.mark.parametrize("foil", [LowReynoldsAirfoil(), CALIBRATED])
 def test_low_re_model_is_continuous_over_the_full_circle(foil):
-    # The bracketed BEM root needs a continuous residual: no jump larger than what the
-    # steepest slope (lift slope ~2 pi, flat-plate cd90) gives over one grid step.
+    # The bracketed BEM root needs a continuous residual: no jump larger than the steepest
+    # slope allows over one grid step. Slopes: the lift curve (< 2 pi), the flat plate
+    # (< cd90) and the tanh blend, < |attached - flat plate| / (2 stall_width) with the
+    # difference below 3. A real discontinuity (a jump of order 1) would fail this.
     alpha = np.linspace(-np.pi, np.pi, 20001)
     cl, cd = foil(alpha, 5e4, 0.2)
     step = alpha[1] - alpha[0]
-    assert np.max(np.abs(np.diff(cl))) < 12 * step
-    assert np.max(np.abs(np.diff(cd))) < 12 * step
+    bound = (2 * np.pi + 2 * foil.cd90 + 3.0 / (2 * foil.stall_width)) * step
+    assert np.max(np.abs(np.diff(cl))) < bound
+    assert np.max(np.abs(np.diff(cd))) < bound
     assert np.all(cd > 0)
 
 
