@@ -89,21 +89,23 @@ def bench_evaluate(parts, req, n_builds, n_loop):
     sizes = (parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size)
     idx = [rng.integers(0, s, n_builds) for s in sizes]
     evaluate(parts, req, *(a[:1000] for a in idx))  # warm-up
-    t0 = time.perf_counter()
-    chunk = 1 << 20
+    t0, c0 = time.perf_counter(), time.process_time()
+    chunk = 1 << 18
     for s in range(0, n_builds, chunk):
         met = evaluate(parts, req, *(a[s : s + chunk] for a in idx))
         ok = np.ones(met["gtow"].size, bool)
         for name in LIMIT_NAMES:
             ok &= ~(met["margins"][name] < 0)
-    t_vec = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    t_vec, c_vec = time.perf_counter() - t0, time.process_time() - c0
+    t0, c0 = time.perf_counter(), time.process_time()
     for k in range(n_loop):
         _loop_one(parts, req, *(int(a[k]) for a in idx))
-    t_loop = time.perf_counter() - t0
-    vec_rate, loop_rate = n_builds / t_vec, n_loop / t_loop
-    print(f"whole-build evaluation, vectorised: {n_builds:,} builds in {t_vec:.2f} s = {vec_rate / 1e6:.2f} million builds/s")
-    print(f"plain Python loop (same physics, {n_loop:,} builds): {loop_rate / 1e3:.1f} thousand builds/s")
+    t_loop, c_loop = time.perf_counter() - t0, time.process_time() - c0
+    print("(rates per CPU-second of this process, single-threaded numpy; wall-clock rates in brackets: the machine is shared)")
+    vec_rate, loop_rate = n_builds / c_vec, n_loop / c_loop
+    print(f"whole-build evaluation, vectorised: {n_builds:,} builds in {c_vec:.2f} s CPU = {vec_rate / 1e6:.2f} million builds/s "
+          f"[{n_builds / t_vec / 1e6:.2f} wall]")
+    print(f"plain Python loop (same physics, {n_loop:,} builds): {loop_rate / 1e3:.1f} thousand builds/s [{n_loop / t_loop / 1e3:.1f} wall]")
     print(f"speed-up: {vec_rate / loop_rate:.0f} x")
 
 
@@ -113,26 +115,26 @@ def bench_search(sizes, sample):
     t0 = time.perf_counter()
     parts = prepare_parts(cat["motor"], cat["propeller"], cat["esc"], cat["battery"], req)
     t_prep = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = S.search(parts, req, objective="mass", top=10)
-    t_search = time.perf_counter() - t0
+    t_search, c_search = time.perf_counter() - t0, time.process_time() - c0
     total = res.total
     print(f"\nsynthetic catalog {sizes[0]} motors x {sizes[1]} props x {sizes[2]} packs x {sizes[3]} ESCs: "
           f"{total:,} combinations ({parts.battery['mass'].size} battery arrangements)")
-    print(f"search (exact top 10, mass): {t_search:.2f} s (+ {t_prep:.2f} s preparing the part arrays and propeller tables); "
+    print(f"search (exact top 10, mass): {c_search:.2f} s CPU [{t_search:.2f} s wall] (+ {t_prep:.2f} s preparing the part arrays and propeller tables); "
           f"fully evaluated {res.evaluated:,}, skipped by the bound {res.not_evaluated:,}, feasible found {res.feasible_count:,}")
     rng = np.random.default_rng(1)
     flat = rng.integers(0, total, sample)
     n_m, n_p, n_e, n_b = (parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size)
     im, ip, ib, ie = np.unravel_index(flat, (n_m, n_p, n_b, n_e))
-    t0 = time.perf_counter()
+    c0 = time.process_time()
     for s in range(0, sample, S.CHUNK):
         met = evaluate(parts, req, im[s : s + S.CHUNK], ip[s : s + S.CHUNK], ie[s : s + S.CHUNK], ib[s : s + S.CHUNK])
         S.first_failure(met["margins"])
-    t_sample = time.perf_counter() - t0
+    t_sample = time.process_time() - c0
     t_brute = t_sample * total / sample
-    print(f"brute force: {sample:,} random combinations in {t_sample:.2f} s, scaled to the whole space: {t_brute:,.0f} s "
-          f"({t_brute / 3600:.1f} h); the search is {t_brute / t_search:,.0f} x faster")
+    print(f"brute force: {sample:,} random combinations in {t_sample:.2f} s CPU, scaled to the whole space: {t_brute:,.0f} s "
+          f"({t_brute / 3600:.1f} h); the search is {t_brute / c_search:,.0f} x faster")
     return res
 
 

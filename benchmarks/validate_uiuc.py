@@ -113,7 +113,7 @@ def predict(props: list[Prop], airfoil, *, generic=False, generic_options=None, 
     B = np.array([p.blade_count for p in props])[k]
     if generic:
         P = np.array([p.pitch for p in props])[k]
-        rotor = bemt.generic_rotor(D, P, B, airfoil=airfoil, **(generic_options or {}))
+        rotor = bemt.generic_rotor(D, P, B, **{**(generic_options or {}), "airfoil": airfoil})
     else:
         c = np.stack([p.c_over_r for p in props])[k]
         b = np.stack([p.beta for p in props])[k]

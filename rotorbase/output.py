@@ -68,7 +68,9 @@ def to_csv(df: pd.DataFrame) -> str:
         if safe[c].dtype == object or pd.api.types.is_string_dtype(safe[c]):
             safe[c] = safe[c].map(neutralise_cell)
     buf = io.StringIO()
-    safe.to_csv(buf, index=False)
+    # CRLF (RFC 4180) also makes the writer quote a bare CR inside a cell, which a
+    # spreadsheet would otherwise read as a row break followed by an unneutralised cell.
+    safe.to_csv(buf, index=False, lineterminator="\r\n")
     return buf.getvalue()
 
 

@@ -30,6 +30,12 @@ case) and (-pi/2, 0) otherwise (the element drives air upward); f(pi/2) < 0 and
 f(-pi/2) > 0 for any physical section polar, so a bracket exists except for impossible
 inputs, which raise.
 
+Where a stalled section polar falls steeply with angle of attack, the residual can have
+several roots in the bracket (three close ones, typically); the solver returns one of
+them, deterministically for given inputs, as every BEM code does. Swirl lowers the
+tangential speed by a' (profile drag included), which in hover leaves phi unchanged and
+lowers thrust and power by ~5 % on a typical 10 in propeller; ``swirl=False`` drops it.
+
 Re and Mach of each section are taken at Omega r / cos(phi): the relative speed with the
 axial induction but without the swirl reduction, so the residual stays a function of
 phi alone (CCBlade takes the undisturbed speed; the axial induction matters in hover).
@@ -59,7 +65,7 @@ import numpy as np
 
 from rotorbase.errors import ConvergenceError, RotorbaseError
 
-from .airfoil import LinearAirfoil
+from .airfoil import CALIBRATED, LinearAirfoil
 
 #: Default air properties: ISA sea level.
 DENSITY = 1.225  # kg/m^3
@@ -766,6 +772,14 @@ def hover(rotor: Rotor, thrust, **kwargs) -> RotorPerformance:
 
 
 
-#: Global calibration of :func:`generic_rotor` on the UIUC static tests (see
-#: benchmarks/validate_uiuc.py --calibrate); pass as ``generic_rotor(..., **GENERIC_CALIBRATED)``.
-GENERIC_CALIBRATED = {"twist_rule": "scale", "pitch_factor": 1.0, "chord_factor": 1.0}
+#: Global calibration of :func:`generic_rotor` on the UIUC static tests.
+#: The median UIUC blade with a pitch and a chord factor fitted (Nelder-Mead, same
+#: objective and fit half as the airfoil; ``python benchmarks/validate_uiuc.py --generic-fit``).
+#: On the held-out half it gives median |CT|, |CP| errors of 12.0 %, 12.0 % against
+#: 29 %, 32 % for eqs (10)-(11) as printed (eq. (11) chords are ~45 % wider than real
+#: props) and ~14 %, ~14 % for eqs (10)-(11) with fitted factors (an ill-conditioned fit:
+#: pitch x0.5, chord x1.7-2.0). Its median bias is about -7 % on CT and CP.
+#: It includes the calibrated airfoil, so ``generic_rotor(D, P, B, **GENERIC_CALIBRATED)`` is
+#: the whole calibrated model (the factors were fitted with that airfoil).
+GENERIC_CALIBRATED = {"blade": "uiuc-median", "twist_rule": "scale", "pitch_factor": 0.9979, "chord_factor": 0.9504,
+                      "airfoil": CALIBRATED}

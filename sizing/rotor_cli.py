@@ -113,7 +113,7 @@ def static(geometry, diameter, pitch, blades, rpm_text, airfoil, no_swirl, gener
         B = blades or 2
         opts = dict(bemt.GENERIC_CALIBRATED) if generic_calibrated else {}
         try:
-            r = bemt.generic_rotor(D, P, B, airfoil=section, **opts)
+            r = bemt.generic_rotor(D, P, B, **{**opts, "airfoil": section})
         except ValueError as exc:
             raise RotorbaseError(str(exc)) from None
         label = f"generic {D / u.INCH:g}x{P / u.INCH:g} in, {B} blades"
@@ -127,7 +127,7 @@ def static(geometry, diameter, pitch, blades, rpm_text, airfoil, no_swirl, gener
         return
     df = pd.DataFrame({
         "speed [rpm]": rpm, "CT [-]": perf.ct, "CP [-]": perf.cp, "thrust [N]": perf.thrust,
-        "thrust [g]": perf.thrust / u.GRAM_FORCE, "torque [N*m]": perf.torque, "power [W]": perf.power,
+        "thrust [gf]": perf.thrust / u.GRAM_FORCE, "torque [N*m]": perf.torque, "power [W]": perf.power,
         "tip Mach [-]": perf.tip_mach, "FM [-]": perf.figure_of_merit,
     })
     from rotorbase.output import emit

@@ -163,6 +163,8 @@ def recommend(
         tables.get("motor"), tables.get("propeller"), tables.get("esc"), tables.get("battery"), req,
         performance=tables.get("prop_performance"), laws=laws, prop_model=prop_model,
     )
+    if objective == "pareto":
+        per_pair = 0  # the front's members often share a pair (same drive, other packs)
     res = search(parts, req, objective=objective, top=top, per_motor=per_motor, per_pair=per_pair, exhaustive=exhaustive, progress=progress)
     rec = Recommendation(req, parts, tables, res, objective=objective)
     rec.builds = build_records(parts, tables, res, req)

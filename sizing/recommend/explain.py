@@ -159,9 +159,12 @@ def _nearest(features, sigmas, targets):
 
 
 def nearest_parts(rec: Recommendation, sizing, laws) -> pd.DataFrame:
-    """The real part nearest each ideal component of ``sizing`` (a closure.SizingResult)."""
+    """The real part nearest each ideal component of ``sizing`` (a closure.SizingResult).
+
+    Candidates are the parts rated for the mission's cell count (and propellers that fit
+    the frame); a feature a part lacks counts as 2 sigma off.
+    """
     t, parts = rec.tables, rec.parts
-    n = sizing.rotor_count
     rows = []
     specs = [
         ("motor", [("kv", sizing.kv, TARGET_SPREAD, parts.motor["kv"], u.KV_RPM_PER_V, "rpm/V"),
@@ -173,9 +176,17 @@ def nearest_parts(rec: Recommendation, sizing, laws) -> pd.DataFrame:
         ("battery", [("capacity", sizing.battery_capacity, TARGET_SPREAD, parts.battery["capacity"], u.MAH, "mAh"),
                      ("mass", sizing.battery_mass, _spread(laws, "battery_mass"), parts.battery["mass"], u.GRAM, "g")]),
     ]
+    s = rec.requirements.min_cells
+    fits = {"battery": np.ones(parts.battery["mass"].size, dtype=bool)}
+    for kind, arr in (("motor", parts.motor), ("esc", parts.esc)):
+        fits[kind] = ~(s < arr["min_cells"]) & ~(s > arr["max_cells"]) & ~(s * rec.requirements.cell_max_voltage > arr["max_voltage"])
+    fits["propeller"] = (parts.prop["diameter"] <= rec.requirements.max_diameter * 1.0001)
     for kind, feats in specs:
         cols = np.stack([f[3] for f in feats], axis=1)
-        k, dist = _nearest(cols, [f[2] for f in feats], [f[1] for f in feats])
+        # Only parts rated for the mission's cell count (and propellers that fit the frame).
+        cand = np.flatnonzero(fits[kind]) if fits[kind].any() else np.arange(cols.shape[0])
+        k, dist = _nearest(cols[cand], [f[2] for f in feats], [f[1] for f in feats])
+        k = int(cand[k])
         if kind == "battery":
             row = t["battery"].iloc[int(parts.battery["pack"][k])]
             name = f"{int(parts.battery['packs'][k])} x {row['vendor']} {row['model']} ({int(parts.battery['series'][k])}S{int(parts.battery['parallel'][k])}P)"
@@ -184,7 +195,6 @@ def nearest_parts(rec: Recommendation, sizing, laws) -> pd.DataFrame:
             name = f"{row['vendor']} {row['model']}"
         detail = "; ".join(f"{f[0]} {f[1] / f[4]:.4g} -> {cols[k, j] / f[4]:.4g} {f[5]}" for j, f in enumerate(feats))
         rows.append({"component": kind, "nearest part": name, "ideal -> part": detail, "distance [sigma]": round(dist, 2)})
-    del n
     return pd.DataFrame(rows)
 
 

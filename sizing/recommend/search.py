@@ -324,6 +324,46 @@ class _Expander:
                 acc.keep(key <= self.threshold)
 
 
+class _PairBounds:
+    """Per (surviving pair, cell count) upper bound of full-throttle thrust.
+
+    At the highest open-circuit voltage a configuration of that cell count has, with no
+    sag and no ESC loss, so thrust-to-weight of group (pair, configuration) is at most
+    N T_max / (lightest GTOW of the group x g): groups below the load factor are
+    dropped before the level-2 evaluation, and so are groups whose motor is not rated
+    for the cell count (both exact, attributed to thrust_to_weight and cells_motor).
+    """
+
+    def __init__(self, parts, req, im, ip, virt_mass):
+        bat, mot = parts.battery, parts.motor
+        self.s_values, self.s_idx = np.unique(bat["series"], return_inverse=True)
+        v_s = np.array([bat["voltage"][self.s_idx == k].max() for k in range(self.s_values.size)])  # a few cell counts
+        n_pairs, n_s = im.size, self.s_values.size
+        rm, rp = np.repeat(im, n_s), np.repeat(ip, n_s)
+        vv = np.tile(v_s, n_pairs)
+        zero = np.zeros(rm.size)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            t = _full_throttle(parts, req, rm, rp, vv, zero, zero)[2] if rm.size else zero
+        self.tmax = t.reshape(n_pairs, n_s)
+        s = self.s_values[None, :]
+        self.motor_ok = ~(s < mot["min_cells"][:, None]) & ~(s > mot["max_cells"][:, None]) & ~(s * req.cell_max_voltage > mot["max_voltage"][:, None])
+        self.pair_mass = req.rotor_count * (mot["mass"][im] + parts.prop["mass"][ip])
+        self.group_mass = bat["mass"] + req.rotor_count * virt_mass
+        self.req, self.im = req, im
+
+    def filter(self, j, gb, n_ok, rejected):
+        """Mask of the groups (pair position j, configuration gb) that survive."""
+        req = self.req
+        si = self.s_idx[gb]
+        cells = self.motor_ok[self.im[j], si]
+        m_lb = (req.fixed_mass + self.pair_mass[j] + self.group_mass[gb]) / req.closure_divisor
+        tw = req.rotor_count * self.tmax[j, si] / (m_lb * G)
+        weak = cells & (tw < req.load_factor)
+        rejected["cells_motor"] += int(n_ok[gb[~cells]].sum())
+        rejected["thrust_to_weight"] += int(n_ok[gb[weak]].sum())
+        return cells & ~weak
+
+
 def _level3_groups(parts, req, gm, gp, gb, virt, n_ok, rejected, objective):
     """Level 2 on a batch of groups: drop the provably infeasible, return the bounds."""
     met, bad = _level3(parts, req, gm, gp, gb, virt)
@@ -389,15 +429,19 @@ def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_mot
     rejected["endurance"] += int(im.size * n_ok[weak].sum())
     live_b = np.flatnonzero((n_ok > 0) & ~weak)
     ex = _Expander(parts, req, compat, n_ok, objective, top, per_motor, per_pair, rejected, progress)
+    bounds = _PairBounds(parts, req, im, ip, virt[0])
     if objective == "mass":
-        _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress)
+        _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress, bounds)
     else:
         n_pairs, nb = im.size, live_b.size
         step = max(1, CHUNK // max(nb, 1))
         batches = []
         for start in range(0, n_pairs, step):  # level 2 over every surviving group, in chunks
             k = min(step, n_pairs - start)
-            gm, gp, gb = np.repeat(im[start : start + step], nb), np.repeat(ip[start : start + step], nb), np.tile(live_b, k)
+            j = np.repeat(np.arange(start, start + k), nb)
+            gb = np.tile(live_b, k)
+            keep = bounds.filter(j, gb, n_ok, rejected)
+            gm, gp, gb = im[j[keep]], ip[j[keep]], gb[keep]
             batches.append(_level3_groups(parts, req, gm, gp, gb, virt, n_ok, rejected, objective))
             if progress is not None:
                 progress(int(k * n_ok[live_b].sum()))
@@ -409,7 +453,7 @@ def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_mot
     return _finish(parts, ex.acc, objective, top, per_motor, per_pair, total, rejected, ex.not_evaluated, ex.evaluated, ex.found, cloud=cl)
 
 
-def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress, target=CHUNK * 4):
+def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress, bounds, target=CHUNK):
     """Mass objective: groups in windows of increasing lower-bound GTOW.
 
     The bound of group (pair j, configuration b) is additive,
@@ -420,8 +464,8 @@ def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress
     """
     n = req.rotor_count
     pm = n * (parts.motor["mass"][im] + parts.prop["mass"][ip])
-    order = np.argsort(pm, kind="stable")
-    im, ip, pm = im[order], ip[order], pm[order]
+    order = np.argsort(pm, kind="stable")  # positions into the pair arrays, by pair mass
+    pm = pm[order]
     bm = parts.battery["mass"][live_b] + n * virt[0][live_b]
     done = np.zeros(live_b.size, dtype=np.int64)
     per_group = n_ok[live_b]
@@ -430,13 +474,16 @@ def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress
         return np.searchsorted(pm, tau * req.closure_divisor - req.fixed_mass - bm, side="right")
 
     tau_prev = -np.inf
+    finite = np.isfinite(pm).all() and np.isfinite(bm).all()
+    if not finite:
+        raise RecommendError("a part without a mass reached the search; every motor, propeller, ESC and pack needs a mass")
     top_tau = (req.fixed_mass + pm[-1] + bm.max()) / req.closure_divisor if pm.size and bm.size else -np.inf
     while pm.size and bm.size and np.any(done < pm.size):
         if ex.threshold <= tau_prev:
             break
         # The next window: about `target` groups (bisection on tau; counts are monotone).
         lo, hi = max(tau_prev, 0.0), top_tau
-        if int((counts(hi) - done).sum()) > target:
+        if int((np.full(live_b.size, pm.size) - done).sum()) > target:
             for _ in range(60):
                 mid = 0.5 * (lo + hi)
                 if int((counts(mid) - done).sum()) > target:
@@ -446,11 +493,14 @@ def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress
             tau = lo if int((counts(lo) - done).sum()) > 0 else hi
         else:
             tau = hi
-        cnt = np.maximum(counts(tau), done)
+        cnt = np.full(live_b.size, pm.size) if tau >= top_tau else np.maximum(counts(tau), done)
         new = cnt - done
         cb_idx = np.repeat(np.arange(live_b.size), new)
         offs = np.arange(cb_idx.size) - np.repeat(np.cumsum(new) - new, new) + done[cb_idx]
-        gm, gp, gb = im[offs], ip[offs], live_b[cb_idx]
+        j = order[offs]
+        gb = live_b[cb_idx]
+        keep = bounds.filter(j, gb, n_ok, rejected)
+        gm, gp, gb = im[j[keep]], ip[j[keep]], gb[keep]
         if gm.size:
             g = _level3_groups(parts, req, gm, gp, gb, virt, n_ok, rejected, "mass")
             ex.run(*g[:4])

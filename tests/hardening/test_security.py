@@ -232,11 +232,6 @@ def test_csv_export_neutralises_formula_cells(cells):
         assert not exported or exported[0] not in FORMULA_START or _NUMBER.match(exported)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "rotorbase.output.to_csv writes a bare CR inside a cell unquoted (pandas' csv writer with lineterminator "
-    "'\\n' quotes only '\\n'), so a spreadsheet starts a new row at the CR and the text after it, here a "
-    "formula, is not neutralised. Fix (lead, rotorbase/output.py): safe.to_csv(buf, index=False, "
-    "lineterminator='\\r\\n'). Remove this marker then."))
 def test_csv_export_a_carriage_return_cannot_smuggle_a_formula_into_a_new_row():
     out = list(csv.reader(io.StringIO(to_csv(pd.DataFrame({"model": ["x\r=cmd|' /C calc'!A0", "ok"]})), newline="")))
     assert out == [["model"], ["x\r=cmd|' /C calc'!A0"], ["ok"]]
