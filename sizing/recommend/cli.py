@@ -54,7 +54,7 @@ def recommend(mission, top, objective, catalog_dir, no_bundled, fmt, plot_path, 
     from rotorbase.sizing.mission import Mission
 
     from .core import recommend as run
-    from .explain import explain_part, ideal_sizing, nearest_parts, plot
+    from .explain import explain_part, plot
 
     m = Mission.from_toml(mission)
     cat = Catalog.open(catalog_dir, include_bundled=not no_bundled)
@@ -85,10 +85,8 @@ def recommend(mission, top, objective, catalog_dir, no_bundled, fmt, plot_path, 
     else:
         _text_report(rec, m)
     if not rec.builds:
-        click.echo(
-            "No build passes every limit: see the counts of combinations rejected per limit above "
-            "(rerun without --json/--csv), and '--explain PART' for one part.", err=True,
-        )
+        where = "above" if fmt is None else "(rerun without --json/--csv to see them)"
+        click.echo(f"No build passes every limit: see the combinations rejected per limit {where}, and '--explain PART' for one part.", err=True)
 
 
 def _text_report(rec, mission):

@@ -21,7 +21,7 @@ import pandas as pd
 from rotorbase import units as u
 from rotorbase.errors import RecommendError
 
-from .evaluate import LIMIT_NAMES, LIMITS, Parts, Requirements, evaluate, tightest
+from .evaluate import LIMIT_NAMES, LIMITS, Parts, Requirements, tightest
 from .parts import prepare_parts
 from .search import OBJECTIVES, SearchResult, search
 
@@ -170,8 +170,3 @@ def recommend(
     rec.builds = build_records(parts, tables, res, req)
     return rec
 
-
-def reevaluate(rec: Recommendation) -> dict:
-    """The listed builds evaluated again from their indices (used by the tests)."""
-    r = rec.result
-    return evaluate(rec.parts, rec.requirements, r.im, r.ip, r.ie, r.ib)

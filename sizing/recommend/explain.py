@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from rotorbase import units as u
-from rotorbase.errors import RecommendError, UnknownPartError
+from rotorbase.errors import UnknownPartError
 
 from .core import Recommendation
 from .evaluate import LIMIT_NAMES, LIMITS, evaluate
@@ -29,8 +29,6 @@ from .search import CHUNK
 TARGET_SPREAD = 0.15
 #: Fallback spread when the law set has no spread for a role.
 FALLBACK_SPREAD = 0.5
-
-KIND_COLUMNS = {"motor": "motor", "propeller": "propeller", "esc": "esc", "battery": "battery"}
 
 
 def _norm(text) -> pd.Series:
@@ -107,7 +105,7 @@ def explain_part(rec: Recommendation, name: str) -> dict:
                 best_feasible = (float(g[k]), float(met["hover_time"][k]))
     label = f"{kind} {rec.tables[kind].iloc[row]['vendor']} {rec.tables[kind].iloc[row]['model']}"
     lines = [f"{label}: {total:,} combinations with it, {feasible_n:,} feasible."]
-    listed = any(b[{"motor": "motor", "propeller": "propeller", "esc": "esc", "battery": "battery"}[kind]]["model"] == rec.tables[kind].iloc[row]["model"] for b in rec.builds)
+    listed = any(b[kind]["model"] == rec.tables[kind].iloc[row]["model"] for b in rec.builds)
     if feasible_n:
         lines.append(
             f"Its lightest feasible build weighs {best_feasible[0]:.2f} kg (hover {best_feasible[1] / 60:.1f} min); "

@@ -166,10 +166,6 @@ class PropellerTable:
         cp = p0 + f * dp
         return ct, cp, dc * inv / ct, dp * inv / cp
 
-    def subset(self, index) -> "PropellerTable":
-        index = np.asarray(index, dtype=np.intp)
-        return PropellerTable(self.speeds, self.ct[index], self.cp[index], self.diameter[index], self.source[index])
-
 
 def speed_grid() -> np.ndarray:
     return np.geomspace(GRID_MIN_RPM, GRID_MAX_RPM, GRID_POINTS) * u.RPM
