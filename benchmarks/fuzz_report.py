@@ -6,7 +6,7 @@ Ingest fuzzing: ``--cases`` hostile files (tests/hardening/fuzzcases.py: nasty c
 duplicates, encodings, truncation, binary garbage, bad units and mappings) go through
 the real ``Catalog.ingest`` into one catalog, each checked for the guarantees (no
 exception but a RotorbaseError, previous contents unchanged, every row accounted for).
-Faults: ``--kills`` times, a child process ingesting 60,000 parts is SIGKILLed at a
+Faults: ``--kills`` times, a child process ingesting 100,000 parts is SIGKILLed at a
 random moment, and the catalog is reopened and compared with its previous contents.
 """
 
@@ -63,7 +63,7 @@ def fuzz(n: int, seed: int, work: Path) -> Counter:
 
 def kills(n: int, seed: int, work: Path) -> Counter:
     cat = fc.seeded_catalog(work)
-    big = fc.write_synthetic_motors(work / "src" / "big.csv", 60_000, seed=seed)
+    big = fc.write_synthetic_motors(work / "src" / "big.csv", 100_000, seed=seed)
     rng = random.Random(seed)
     out: Counter = Counter()
 
@@ -77,7 +77,7 @@ def kills(n: int, seed: int, work: Path) -> Counter:
     for _ in range(n):
         proc = subprocess.Popen([sys.executable, "-c", CHILD, str(cat.root), str(big)], stdout=subprocess.PIPE, text=True)
         proc.stdout.readline()
-        time.sleep(rng.uniform(0.0, 2.0))
+        time.sleep(rng.uniform(0.0, 1.5))
         killed = proc.poll() is None
         if killed:
             proc.send_signal(signal.SIGKILL)
@@ -89,7 +89,7 @@ def kills(n: int, seed: int, work: Path) -> Counter:
             out["unreadable"] += 1
             continue
         seed_ok = now[now.source_file == "seed.csv"].reset_index(drop=True).equals(before[before.source_file == "seed.csv"].reset_index(drop=True))
-        whole = len(now) in (len(fc.SEED_ROWS), len(fc.SEED_ROWS) + 60_000)
+        whole = len(now) in (len(fc.SEED_ROWS), len(fc.SEED_ROWS) + 100_000)
         if not (seed_ok and whole):
             out["corruption"] += 1
     return out

@@ -122,7 +122,7 @@ def catalog():
     \b
     rotorbase catalog ingest motors.csv --vendor T-Motor
     rotorbase catalog list motor --kv 100:200 --max-mass 300g
-    rotorbase catalog show motor "U8II KV100"
+    rotorbase catalog show motor "U12II KV100"
     rotorbase catalog stats
     rotorbase catalog schema battery
     """

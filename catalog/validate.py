@@ -196,7 +196,11 @@ RULES: list[Rule] = [
     _range("advance_ratio", "advance_ratio_range", 0.0, 5.0, PERF, "advance ratio J"),
     _range("ct", "ct_range", -0.5, 0.6, PERF, "thrust coefficient CT (UIUC n-based)"),
     _range("cp", "cp_range", -0.5, 0.6, PERF, "power coefficient CP (UIUC n-based)"),
-    _range("efficiency", "efficiency_range", -1.0, 1.0, PERF, "propulsive efficiency"),
+    # Past the zero-thrust advance ratio (CT < 0, a real measured state) J CT/CP has no
+    # meaning as an efficiency, so the bound holds only where the propeller propels.
+    Rule("efficiency_range", PERF, "efficiency", ("efficiency", "ct", "cp"),
+         lambda v: (v["ct"] > 0) & (v["cp"] > 0) & ((v["efficiency"] < 0.0) | (v["efficiency"] > 1.0)),
+         "propulsive efficiency J CT/CP must lie in [0, 1] where CT and CP are positive"),
     # propeller geometry
     _range("r_over_r", "r_over_r_range", 0.0, 1.05, GEOM, "r/R", lo_open=True),
     _range("c_over_r", "c_over_r_range", 0.0, 1.0, GEOM, "c/R", lo_open=True),
