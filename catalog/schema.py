@@ -95,6 +95,8 @@ BATTERY = _identity("Pack (or cell) model.") + [
     Field("internal_resistance", F64, "ohm", "Internal resistance of the whole pack.", False, "mOhm", u.MOHM),
     Field("cell_nominal_voltage", F64, "V", "Nominal voltage per cell.", False, "V"),
     Field("cell_max_voltage", F64, "V", "Full-charge voltage per cell.", False, "V"),
+    Field("max_series_packs", I64, "", "Most packs of this model that may be wired in series (1 for packs with a "
+          "built-in battery management system, such as smart flight batteries); empty: no limit."),
 ]
 
 PROPELLER = _identity("Propeller model (diameter x pitch and series).") + [

@@ -163,6 +163,7 @@ RULES: list[Rule] = [
     # battery
     _range("series", "cells_range", 1, 200, BAT, "cells in series"),
     _range("parallel", "cells_range", 1, 100, BAT, "cells in parallel"),
+    _range("max_series_packs", "series_packs_range", 1, 100, BAT, "packs allowed in series"),
     _positive("capacity", "capacity_positive", "capacity", BAT),
     Rule("capacity_plausible", BAT, "capacity", ("capacity",), lambda v: v["capacity"] > 1000.0 * 3600.0,
          "a capacity above 1000 Ah is not a multicopter pack; was it given in mAh but read as Ah?"),

@@ -153,7 +153,11 @@ def _battery_configs(batteries: pd.DataFrame, req: Requirements, notes: list[str
     pack, kss, kpp = np.meshgrid(np.arange(len(batteries)), ks, kp, indexing="ij")
     pack, kss, kpp = pack.ravel(), kss.ravel(), kpp.ravel()
     series = s_pack[pack] * kss
+    # Packs with their own battery management (smart flight batteries) cannot be wired in series.
+    max_series = _col(batteries, "max_series_packs", np.inf)
+    max_series = np.where(np.isfinite(max_series), max_series, np.inf)
     ok = np.isfinite(series) & (series >= req.min_cells) & (series <= req.max_cells) & np.isfinite(cap[pack])
+    ok &= kss <= max_series[pack]
     pack, kss, kpp, series = pack[ok], kss[ok], kpp[ok], series[ok]
     return {
         "pack": pack,

@@ -71,6 +71,7 @@ CASES = [
     ("esc", "min_cells", 8, "cells_ordered"),  # max_cells is 6
     ("battery", "series", 0, "cells_range"),
     ("battery", "parallel", 0, "cells_range"),
+    ("battery", "max_series_packs", 0, "series_packs_range"),
     ("battery", "capacity", 0.0, "capacity_positive"),
     ("battery", "capacity", 5e6, "capacity_plausible"),
     ("battery", "c_rating", 0.0, "c_rating_positive"),
