@@ -37,12 +37,25 @@ def make_points(n, seed=0):
 
 
 def scalar_baseline(rotor: bemt.Rotor, i: int, omega: float, rho=1.225, mu=1.81e-5, a_sound=340.3):
-    """Thrust and torque of point i by a Python loop over elements, brentq per element."""
+    """Thrust and torque of point i by a Python loop over elements, brentq per element.
+
+    The bracket search is the batched solver's, element by element: first the bracket
+    around the small-angle estimate of the inflow angle (rotorbase.sizing.bemt's
+    ``_inflow_estimate``, evaluated once per point), else the full ranges of the module
+    doc narrowed by the estimate's ends. Where a stalled section has several roots,
+    both solvers then search the same sub-interval.
+    """
     airfoil = rotor.airfoil
+    pass_cr = bool(getattr(airfoil, "needs_chord_ratio", False))
     R = float(rotor.tip_radius[i])
     Rh = float(rotor.hub_radius[i])
     B = float(rotor.blade_count[i])
     x = rotor.radial_stations
+    one = {"R": np.array([R]), "Rh": np.array([Rh]), "B": np.array([B]), "chord": rotor.chord[i][None, :],
+           "twist": rotor.twist[i][None, :], "omega": np.array([omega]), "V": np.zeros(1), "rho": np.array([rho]),
+           "mu": np.array([mu]), "a": np.array([a_sound])}
+    el = bemt._Elements(one, slice(0, 1), x, True, True, True)
+    est = bemt._inflow_estimate(el, airfoil)
     dT = np.zeros(x.size)
     dQ = np.zeros(x.size)
     for k in range(x.size):
@@ -51,6 +64,7 @@ def scalar_baseline(rotor: bemt.Rotor, i: int, omega: float, rho=1.225, mu=1.81e
         beta = float(rotor.twist[i, k])
         sig = B * c / (2 * math.pi * r)
         omr = omega * r
+        extra = {"chord_ratio": c / r} if pass_cr else {}
 
         def parts(phi):
             s, co = math.sin(phi), math.cos(phi)
@@ -58,7 +72,7 @@ def scalar_baseline(rotor: bemt.Rotor, i: int, omega: float, rho=1.225, mu=1.81e
             F = (2 / math.pi) * math.acos(min(1.0, math.exp(-0.5 * B * (R - r) / (r * sa))))
             F *= (2 / math.pi) * math.acos(min(1.0, math.exp(-0.5 * B * (r - Rh) / (Rh * sa))))
             w = omr / co
-            cl, cd = airfoil(beta - phi, rho * w * c / mu, w / a_sound)
+            cl, cd = airfoil(beta - phi, rho * w * c / mu, w / a_sound, **extra)
             cl, cd = float(cl), float(cd)
             cn = cl * co - cd * s
             ct = cl * s + cd * co
@@ -69,8 +83,20 @@ def scalar_baseline(rotor: bemt.Rotor, i: int, omega: float, rho=1.225, mu=1.81e
             return parts(phi)[0]
 
         lo, hi = 1e-9, math.pi / 2 - 1e-9
-        if f(lo) > 0 and f(hi) <= 0:
-            phi = brentq(f, lo, hi, xtol=1e-10)
+        e = float(est[k])
+        d = bemt._EST_ABS + bemt._EST_REL * abs(e)
+        ea, eb = min(max(e - d, lo), hi), min(max(e + d, lo), hi)
+        valid = math.isfinite(e) and eb > ea
+        fea, feb = (f(ea), f(eb)) if valid else (math.nan, math.nan)
+        if valid and fea > 0 and feb <= 0:
+            phi = brentq(f, ea, eb, xtol=1e-10)
+        elif f(lo) > 0 and f(hi) <= 0:
+            if valid and fea <= 0:
+                phi = brentq(f, lo, ea, xtol=1e-10)
+            elif valid and feb > 0:
+                phi = brentq(f, eb, hi, xtol=1e-10)
+            else:
+                phi = brentq(f, lo, hi, xtol=1e-10)
         elif f(lo) <= 0 <= f(-lo):
             phi = brentq(f, -lo, lo, xtol=1e-10)
         else:

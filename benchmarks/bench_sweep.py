@@ -50,7 +50,6 @@ def main(argv=None) -> None:
     sizes = [int(x) for x in args.missions.split(",")]
     warnings.simplefilter("ignore")
 
-    import pandas as pd
     from dask.distributed import Client, LocalCluster
 
     from rotorbase.sizing.recommend.synthetic import synthetic_catalog

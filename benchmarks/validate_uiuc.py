@@ -164,7 +164,8 @@ def family_table(err: pd.DataFrame) -> str:
 AIRFOIL_FREE = {
     "lift_slope": 0.5, "alpha0": 0.02, "cl_max": 0.2, "cd_min": 0.005, "drag_bucket": 0.02, "stall_width": 0.03,
     "lift_re_exponent": 0.05, "cl_max_re_exponent": 0.05, "drag_re_exponent": 0.1, "cl_design": 0.2, "cd90": 0.3,
-    "drag_stall_ratio": 0.1,
+    "drag_stall_ratio": 0.1, "bubble_drag": 0.01, "bubble_reynolds": 2e4, "bucket_re_exponent": 0.1,
+    "rotational_augmentation": 0.5,
 }
 
 
@@ -192,13 +193,18 @@ def calibrate_airfoil(props, start: af.LowReynoldsAirfoil, max_iter=600):
     def obj(z):
         a = make(z)
         if (a.lift_slope <= 0 or a.cl_max <= 0.3 or a.cd_min <= 0 or a.drag_bucket < 0 or a.stall_width <= 0.005
-                or a.cd90 < 0.5):
+                or a.cd90 < 0.5 or a.bubble_drag < 0 or a.bubble_reynolds < 5e3
+                or a.rotational_augmentation < 0):
             return 1e3
         ct, cp, _ = predict(props, a)
         return _objective(100 * (ct - ct_m) / ct_m, 100 * (cp - cp_m) / cp_m)
 
+    # The initial simplex takes one whole step per constant (scipy's default, 5 % of a zero
+    # start, would be 0.00025 of a step: the search would not leave the start).
+    simplex = np.vstack([np.zeros(len(names)), np.eye(len(names))])
     res = minimize(obj, np.zeros(len(names)), method="Nelder-Mead",
-                   options={"maxiter": max_iter, "xatol": 1e-3, "fatol": 1e-7, "adaptive": True})
+                   options={"maxiter": max_iter, "xatol": 1e-3, "fatol": 1e-7, "adaptive": True,
+                            "initial_simplex": simplex})
     return make(res.x), res
 
 

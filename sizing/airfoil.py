@@ -25,6 +25,9 @@ import numpy as np
 
 #: Reynolds number the Re-dependent terms of :class:`LowReynoldsAirfoil` are scaled to.
 RE_REF = 1.0e5
+# Steepness of the laminar-separation-bubble drag step in ln(Re): the step rises from
+# 10 % to 90 % over a factor exp(2 ln 9 / 3) ~ 4.3 in Reynolds number.
+_BUBBLE_STEEPNESS = 3.0
 
 
 def prandtl_glauert(mach, mach_limit=0.7):
@@ -162,6 +165,10 @@ class LowReynoldsAirfoil:
     drag_stall_ratio: float = 1.0
     mach_limit: float = 0.7
     re_min: float = 1.0e3
+    bubble_drag: float = 0.0
+    bubble_reynolds: float = 5.0e4
+    bucket_re_exponent: float = 0.0
+    rotational_augmentation: float = 0.0
 
     def lift_slope_at(self, re, mach=0.0):
         """Lift-curve slope a(Re, M). [1/rad]"""
@@ -178,32 +185,78 @@ class LowReynoldsAirfoil:
         r = np.maximum(np.asarray(re, dtype=float), self.re_min) / RE_REF
         return self.cd_min * r ** (-self.drag_re_exponent)
 
-    def __call__(self, alpha, re, mach=0.0):
+    @property
+    def needs_chord_ratio(self) -> bool:
+        """True when the model uses the local chord over radius (rotational augmentation)."""
+        return self.rotational_augmentation != 0.0
+
+    def __call__(self, alpha, re, mach=0.0, chord_ratio=None):
         alpha = np.asarray(alpha, dtype=float)
-        # One log of Re serves the three power laws (same values as the *_at methods).
-        lr = np.log(np.maximum(np.asarray(re, dtype=float), self.re_min) / RE_REF)
-        a = self.lift_slope * np.exp(self.lift_re_exponent * lr) * prandtl_glauert(mach, self.mach_limit)
-        cl_hi = self.cl_max * np.exp(self.cl_max_re_exponent * lr)
-        cl_lo = -self.cl_min_ratio * cl_hi
-        x = alpha - self.alpha0 * np.exp(self.alpha0_re_exponent * lr)
+        # One log of Re serves the power laws (same values as the *_at methods); a zero
+        # exponent skips its exp. Temporaries are updated in place (this runs in the
+        # inner loop of the BEM root).
+        lr = np.log(np.maximum(np.asarray(re, dtype=float), self.re_min) * (1.0 / RE_REF))
+        pw = lambda k, c: np.exp(lr * k) * c if k else c  # noqa: E731
+        a = pw(self.lift_re_exponent, self.lift_slope) * prandtl_glauert(mach, self.mach_limit)
+        cl_hi = pw(self.cl_max_re_exponent, self.cl_max)
+        x = alpha - pw(self.alpha0_re_exponent, self.alpha0)
         # Attached lift, capped at the lift limits (continuous, as the bracketed BEM
         # root needs; the tanh blend below rounds the corners).
-        cl_att = np.clip(a * x, cl_lo, cl_hi)
-        cd0 = self.cd_min * np.exp(-self.drag_re_exponent * lr)
-        cd_att = cd0 + self.drag_bucket * (cl_att - self.cl_design) ** 2
-        # Stall angles relative to zero lift; the tanh weight is 1 between them.
-        x_hi = cl_hi / a
-        x_lo = cl_lo / a
-        w = 0.25 * (1.0 - np.tanh((x - x_hi) / self.stall_width)) * (1.0 + np.tanh((x - x_lo) / self.stall_width))
-        if self.drag_stall_ratio == 1.0:
-            wd = w
-        else:  # pressure drag rises before the lift stalls (trailing-edge separation)
-            k = self.drag_stall_ratio
-            wd = 0.25 * (1.0 - np.tanh((x - k * x_hi) / self.stall_width)) * (1.0 + np.tanh((x - k * x_lo) / self.stall_width))
-        s2 = np.sin(2.0 * alpha)
-        sin2 = 0.5 * (1.0 - np.cos(2.0 * alpha))
-        cl = w * cl_att + (1.0 - w) * (0.5 * self.cd90 * s2)
-        cd = wd * cd_att + (1.0 - wd) * (self.cd90 * sin2 + cd0)
+        cl_lin = a * x
+        cl_att = np.clip(cl_lin, -self.cl_min_ratio * cl_hi, cl_hi)
+        cd0 = pw(-self.drag_re_exponent, self.cd_min)
+        if self.bubble_drag:  # laminar separation bubble: extra drag below bubble_reynolds
+            cd0 = cd0 + self.bubble_drag / (1.0 + np.exp(_BUBBLE_STEEPNESS * (lr - np.log(self.bubble_reynolds / RE_REF))))
+        cd_att = cl_att - self.cl_design
+        cd_att *= cd_att
+        cd_att *= pw(-self.bucket_re_exponent, self.drag_bucket)
+        cd_att += cd0
+        # Stall angles relative to zero lift, in stall widths; the tanh weight is 1
+        # between them: w = (1 - tanh(g (x - x_hi))) (1 + tanh(g (x - x_lo))) / 4.
+        g = 1.0 / self.stall_width
+        xg = x * g
+        xs = cl_hi / a
+        xs *= g  # g x_hi; g x_lo = -cl_min_ratio g x_hi
+
+        def weight(k):
+            u = np.subtract(xg, xs * k)
+            np.tanh(u, out=u)
+            np.subtract(1.0, u, out=u)
+            v = np.add(xg, xs * (k * self.cl_min_ratio))
+            np.tanh(v, out=v)
+            v += 1.0
+            u *= v
+            u *= 0.25
+            return u
+
+        w = weight(1.0)
+        # pressure drag rises before the lift stalls (trailing-edge separation)
+        wd = w if self.drag_stall_ratio == 1.0 else weight(self.drag_stall_ratio)
+        # sin(2 alpha) and sin^2(alpha) from tan(alpha) (exact identities; numpy's
+        # float64 tan is several times cheaper than sin and cos).
+        t = np.tan(alpha)
+        u = t * t
+        u += 1.0
+        np.divide(1.0, u, out=u)  # cos^2
+        fp = t * u  # sin cos
+        fp *= self.cd90  # flat plate: cl = cd90 sin cos
+        # cl = w cl_att + (1 - w) fp = fp + w (cl_att - fp)
+        cl = np.subtract(cl_att, fp)
+        cl *= w
+        cl += fp
+        if self.rotational_augmentation and chord_ratio is not None:
+            # Snel's stall delay: part of the lift lost to stall comes back on rotating
+            # blades in proportion to (c/r)^2, at most cl_max(Re) more.
+            lost = np.clip(cl_lin - cl, 0.0, cl_hi)
+            lost *= self.rotational_augmentation * np.asarray(chord_ratio, dtype=float) ** 2
+            cl += lost
+        # flat plate drag cd90 sin^2 + cd0 = cd90 (1 - cos^2) + cd0;  cd = fpd + wd (cd_att - fpd)
+        fpd = np.subtract(1.0, u, out=u)
+        fpd *= self.cd90
+        fpd += cd0
+        cd = np.subtract(cd_att, fpd)
+        cd *= wd
+        cd += fpd
         return cl, cd
 
 

@@ -75,7 +75,7 @@ SPEED_OF_SOUND = 340.3  # m/s
 # Bracket ends keep |phi| off 0 and pi/2 (tan and 1/cos are finite there).
 _PHI_EPS = 1e-9
 # Elements per chunk of the batched solve: keeps temporaries in cache and memory sane.
-_CHUNK_ELEMENTS = 1 << 16
+_CHUNK_ELEMENTS = 1 << 14
 
 
 class RotorGeometryError(RotorbaseError, ValueError):
@@ -485,9 +485,16 @@ def _flatten(rotor: Rotor, out_shape, omega, V, rho, mu, a_sound):
 
 
 class _Elements:
-    """Per-element constants of one chunk, flattened to 1-D (P*N,)."""
+    """Per-element constants of one chunk, flattened to 1-D (P*N,).
 
-    def __init__(self, flat, sl, x, tip_loss, hub_loss, swirl):
+    Everything :meth:`residual` needs is an attribute of the same length, so the
+    root loop can compact the set of unconverged elements with :meth:`take`.
+    """
+
+    _CONSTS = ("twist", "sigma", "lam", "k_tip", "k_hub", "re0", "mach0", "chord_ratio")
+    _FLAGS = ("tip_loss", "hub_loss", "swirl", "climb", "pass_chord_ratio")
+
+    def __init__(self, flat, sl, x, tip_loss, hub_loss, swirl, pass_chord_ratio=False):
         N = x.size
         R = flat["R"][sl]
         P = R.size
@@ -500,99 +507,235 @@ class _Elements:
         self.twist = flat["twist"][sl].ravel()
         self.omega_r = rep(flat["omega"][sl]) * self.r
         self.lam = rep(flat["V"][sl]) / self.omega_r
-        self.rho_over_mu = rep(flat["rho"][sl] / flat["mu"][sl])
-        self.a = rep(flat["a"][sl])
         self.sigma = self.B * self.chord / (2.0 * np.pi * self.r)
         # Prandtl exponents times |sin phi|: f_tip = k_tip / |sin phi| (Ning 2014 eq. 19).
         with np.errstate(divide="ignore", invalid="ignore"):
             self.k_tip = np.maximum(0.5 * self.B * (self.R - self.r) / self.r, 0.0)
             self.k_hub = np.where(self.Rh > 0, np.maximum(0.5 * self.B * (self.r - self.Rh) / self.Rh, 0.0), np.inf)
-        self.re_per_w = self.rho_over_mu * self.chord
+        # Re and Mach at phi = 0; at phi they are these over cos(phi) (module doc).
+        self.re0 = rep(flat["rho"][sl] / flat["mu"][sl]) * self.chord * self.omega_r
+        self.mach0 = self.omega_r / rep(flat["a"][sl])
+        # Local c/r, for section models with rotational augmentation (needs_chord_ratio).
+        self.chord_ratio = self.chord / self.r
         self.tip_loss, self.hub_loss, self.swirl = tip_loss, hub_loss, swirl
+        self.pass_chord_ratio = bool(pass_chord_ratio)
+        self.climb = bool(np.any(self.lam != 0.0))
         self.shape = (P, N)
 
-    def loss(self, sa, i):
-        """Prandtl tip and hub loss F at |sin phi| = sa for elements i. [-]"""
+    def take(self, i):
+        """The constants of elements ``i`` (a light copy used by the root loop)."""
+        sub = object.__new__(_Elements)
+        for k in self._CONSTS:
+            setattr(sub, k, getattr(self, k)[i])
+        for k in self._FLAGS:
+            setattr(sub, k, getattr(self, k))
+        return sub
+
+    def loss(self, sa):
+        """Prandtl tip and hub loss F at |sin phi| = sa (all elements of this set). [-]"""
         inv = 1.0 / np.maximum(sa, 1e-300)
         F = None
         if self.tip_loss:
-            F = np.arccos(np.exp(-self.k_tip[i] * inv)) * (2.0 / np.pi)
+            F = np.arccos(np.exp(-self.k_tip * inv))
         if self.hub_loss:
-            Fh = np.arccos(np.exp(-self.k_hub[i] * inv)) * (2.0 / np.pi)
-            F = Fh if F is None else F * Fh
-        return np.ones_like(sa) if F is None else F
+            Fh = np.arccos(np.exp(-self.k_hub * inv))
+            F = Fh if F is None else np.multiply(F, Fh, out=F)
+        if F is None:
+            return np.ones_like(sa)
+        F *= (2.0 / np.pi) if (self.tip_loss != self.hub_loss) else (2.0 / np.pi) ** 2
+        return F
 
-    def evaluate(self, phi, i, airfoil, full=False):
-        s, c = np.sin(phi), np.cos(phi)
+    def residual(self, phi, airfoil, full=False):
+        """f(phi) of the module doc for every element of this set (phi in (-pi/2, pi/2))."""
+        # sin and cos from one tan and one sqrt (numpy's float64 sin/cos cost ~5x more);
+        # exact identities for |phi| < pi/2, where cos > 0.
+        t = np.tan(phi)
+        sec = np.sqrt(1.0 + t * t)
+        c = 1.0 / sec
+        s = t * c
         sa = np.abs(s)
-        F = self.loss(sa, i)
-        w_ns = self.omega_r[i] / c  # relative speed without swirl (Re, Mach; see module doc)
-        re = self.re_per_w[i] * w_ns
-        mach = w_ns / self.a[i]
-        alpha = self.twist[i] - phi
-        cl, cd = airfoil(alpha, re, mach)
+        F = self.loss(sa)
+        re = self.re0 * sec
+        mach = self.mach0 * sec
+        alpha = self.twist - phi
+        if self.pass_chord_ratio:
+            cl, cd = airfoil(alpha, re, mach, chord_ratio=self.chord_ratio)
+        else:
+            cl, cd = airfoil(alpha, re, mach)
         cn = cl * c - cd * s
         ct = cl * s + cd * c
-        sig = self.sigma[i]
+        sig = self.sigma
         m = 4.0 * F * sa
-        swirl_term = sig * ct if self.swirl else 0.0
-        f = sig * cn - m * s + self.lam[i] * (m * c + swirl_term)
+        f = sig * cn - m * s
+        if self.climb:
+            f += self.lam * (m * c + sig * ct) if self.swirl else self.lam * (m * c)
         if not full:
             return f
         return f, dict(s=s, c=c, F=F, re=re, mach=mach, alpha=alpha, cl=cl, cd=cd, cn=cn, ct=ct, m=m)
 
 
+# Airfoil linearisation for the initial inflow estimate: two angles of attack on a grid
+# of Reynolds numbers (log-spaced), interpolated per element.
+_LIN_LOG_RE = np.linspace(np.log(1e3), np.log(1e8), 21)
+_LIN_ALPHA = (-0.02, 0.06)
+# Half-width of the first bracket around the estimate: absolute + relative. [rad]
+_EST_ABS, _EST_REL = 0.02, 0.1
+
+
+def _inflow_estimate(el: _Elements, airfoil):
+    """Small-angle inflow angle of each element with a linearised lift curve. [rad]
+
+    sigma' a (theta - phi) = 4 F phi^2 - 4 F lambda_r phi, theta = beta - alpha0, solved
+    for phi (positive root) with F from a first pass at F = 1. Only a starting bracket:
+    the root is then found on the full residual. NaN where there is no positive root.
+    """
+    K = _LIN_LOG_RE.size
+    re = np.exp(np.tile(_LIN_LOG_RE, 2))
+    al = np.repeat(np.asarray(_LIN_ALPHA, dtype=float), K)
+    cl = np.asarray(airfoil(al, re, np.zeros(2 * K))[0], dtype=float).reshape(2, K)
+    slope = (cl[1] - cl[0]) / (_LIN_ALPHA[1] - _LIN_ALPHA[0])
+    ok = np.isfinite(slope) & (slope > 0.1)
+    slope = np.where(ok, slope, 2.0 * np.pi)
+    alpha0 = np.where(ok, _LIN_ALPHA[0] - cl[0] / slope, 0.0)
+    lre = np.log(np.maximum(el.re0, 1.0))
+    sa = el.sigma * np.interp(lre, _LIN_LOG_RE, slope)
+    theta = el.twist - np.interp(lre, _LIN_LOG_RE, alpha0)
+    F = 1.0
+    for _ in range(2):
+        bq = sa - 4.0 * F * el.lam
+        phi = (np.sqrt(bq * bq + 16.0 * F * sa * theta) - bq) / (8.0 * F)
+        F = np.clip(el.loss(np.abs(phi)), 1e-3, 1.0)
+    return phi
+
+
 def _solve_chunk(el: _Elements, airfoil, xtol, max_iter, first_point=0, stations=None):
     n = el.r.size
-    i_all = np.arange(n)
     lo, hi = _PHI_EPS, 0.5 * np.pi - _PHI_EPS
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        fp_lo, fp_hi = el.evaluate(np.repeat([lo, hi], n), np.tile(i_all, 2), airfoil).reshape(2, n)
+        # First bracket: around the small-angle estimate (two residuals per element).
+        est = _inflow_estimate(el, airfoil)
+        d = _EST_ABS + _EST_REL * np.abs(est)
+        a = np.clip(est - d, lo, hi)
+        b = np.clip(est + d, lo, hi)
+        valid = np.isfinite(est) & (b > a)
+        a = np.where(valid, a, lo)
+        b = np.where(valid, b, hi)
+        fa = el.residual(a, airfoil)
+        fb = el.residual(b, airfoil)
+        good = valid & (fa > 0) & (fb <= 0)
+        rest = np.flatnonzero(~good)
+        if rest.size:  # the full-range brackets of the module doc, narrowed by the estimate
+            m = rest.size
+            sub = el.take(np.tile(rest, 4))
+            fe = sub.residual(np.repeat([lo, hi, -lo, -hi], m), airfoil).reshape(4, m)
+            fp_lo, fp_hi, fn_lo, fn_hi = fe
+            ea, eb, fea, feb, vr = a[rest], b[rest], fa[rest], fb[rest], valid[rest]
+    if rest.size:
         positive = (fp_lo > 0) & (fp_hi <= 0)
-        # The negative-side ends are only needed where the positive bracket fails (rare).
-        fn_lo = np.full(n, np.nan)
-        fn_hi = np.full(n, np.nan)
-        other = np.flatnonzero(~positive)
-        if other.size:
-            f_n = el.evaluate(np.repeat([-lo, -hi], other.size), np.tile(other, 2), airfoil).reshape(2, -1)
-            fn_lo[other], fn_hi[other] = f_n
-    # A zero-lift element at zero inflow (beta = alpha0) has its root between -eps and eps.
-    middle = ~positive & (fp_lo <= 0) & (fn_lo >= 0)
-    negative = ~positive & ~middle & (fn_lo <= 0) & (fn_hi >= 0)
-    bad = ~(positive | middle | negative)
-    if np.any(bad):
-        p, e = np.divmod(np.flatnonzero(bad), el.shape[1])
-        pairs = ", ".join(f"(point {first_point + pi}, r/R = {stations[ei]:.3g})"
-                          for pi, ei in list(zip(p.tolist(), e.tolist()))[:8])
-        raise ConvergenceError(
-            f"BEM: no bracket of the inflow angle on {bad.sum()} of {n} blade elements: the residual has the same "
-            f"sign over (0, pi/2) and (-pi/2, 0) at {pairs}{' ...' if bad.sum() > 8 else ''} (points in flat, "
-            "C order of the broadcast shape). "
-            "The section polar or the operating point is not physical there (e.g. lift that does not fall "
-            "off past stall, or a climb speed far above the blade speed); check the airfoil and the inputs"
-        )
-    a = np.select([positive, middle], [lo, -lo], -hi)
-    b = np.select([positive, middle], [hi, lo], -lo)
-    fa = np.select([positive, middle], [fp_lo, fn_lo], fn_hi)
-    fb = np.select([positive, middle], [fp_hi, fp_lo], fn_lo)
+        middle = ~positive & (fp_lo <= 0) & (fn_lo >= 0)
+        negative = ~positive & ~middle & (fn_lo <= 0) & (fn_hi >= 0)
+        bad = ~(positive | middle | negative)
+        if np.any(bad):
+            p, e = np.divmod(rest[bad], el.shape[1])
+            pairs = ", ".join(f"(point {first_point + pi}, r/R = {stations[ei]:.3g})"
+                              for pi, ei in list(zip(p.tolist(), e.tolist()))[:8])
+            raise ConvergenceError(
+                f"BEM: no bracket of the inflow angle on {bad.sum()} of {n} blade elements: the residual has the "
+                f"same sign over (0, pi/2) and (-pi/2, 0) at {pairs}{' ...' if bad.sum() > 8 else ''} (points in "
+                "flat, C order of the broadcast shape). "
+                "The section polar or the operating point is not physical there (e.g. lift that does not fall "
+                "off past stall, or a climb speed far above the blade speed); check the airfoil and the inputs"
+            )
+        ra = np.select([positive, middle], [lo, -lo], -hi)
+        rb = np.select([positive, middle], [hi, lo], -lo)
+        rfa = np.select([positive, middle], [fp_lo, fn_lo], fn_hi)
+        rfb = np.select([positive, middle], [fp_hi, fp_lo], fn_lo)
+        # In the positive range the estimate's ends split the bracket: keep the part
+        # with the sign change (lower part first, as the full bracket would).
+        low_part = positive & vr & (fea <= 0)
+        high_part = positive & vr & ~low_part & (feb > 0)
+        rb = np.where(low_part, ea, rb)
+        rfb = np.where(low_part, fea, rfb)
+        ra = np.where(high_part, eb, ra)
+        rfa = np.where(high_part, feb, rfa)
+        a[rest], b[rest], fa[rest], fb[rest] = ra, rb, rfa, rfb
 
-    def fun(x, idx):
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            return el.evaluate(x, idx, airfoil)
-
-    phi, iters = chandrupatla(fun, a, b, fa, fb, xtol=xtol, max_iter=max_iter, what="BEM inflow angle")
+    phi, iters = _bem_root(el, airfoil, a, b, fa, fb, xtol=xtol, max_iter=max_iter)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        _, q = el.evaluate(phi, i_all, airfoil, full=True)
+        _, q = el.residual(phi, airfoil, full=True)
     # Tangential speed with swirl: 1 - a' = 4 F |s| cos / (4 F |s| cos + sigma' ct).
     if el.swirl:
-        den = q["m"] * q["c"] + el.sigma * q["ct"]
-        factor = np.where(den > 0, q["m"] * q["c"] / np.where(den > 0, den, 1.0), 0.0)
-        factor = np.where((q["m"] == 0) & (el.sigma * q["ct"] == 0), 1.0, factor)
+        mc = q["m"] * q["c"]
+        sct = el.sigma * q["ct"]
+        den = mc + sct
+        factor = np.where(den > 0, mc / np.where(den > 0, den, 1.0), 0.0)
+        factor = np.where((q["m"] == 0) & (sct == 0), 1.0, factor)
     else:
         factor = 1.0
     vt = el.omega_r * factor
     w2 = (vt / q["c"]) ** 2
     return phi, iters, q, w2
+
+
+def _bem_root(el: _Elements, airfoil, a, b, fa, fb, *, xtol, max_iter, rtol=4 * np.finfo(float).eps):
+    """Chandrupatla's iteration (as :func:`chandrupatla`) specialised to the BEM residual.
+
+    The same steps and stopping test; the set of unconverged elements and their
+    constants is compacted only when it has shrunk by a third (converged elements in
+    between keep bisecting their final bracket, and their result is not touched), which
+    saves the gathers of an every-iteration compaction.
+    """
+    n = a.size
+    x_out = np.where(fa == 0, a, b)
+    idx = np.flatnonzero((fa != 0) & (fb != 0))
+    q = el.take(idx) if idx.size < n else el
+    a, b, fa, fb = a[idx], b[idx], fa[idx], fb[idx]
+    c, fc = a.copy(), fa.copy()
+    t = np.full(idx.size, 0.5)
+    alive = np.ones(idx.size, dtype=bool)
+    n_alive = idx.size
+    it = 0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        while n_alive and it < max_iter:
+            it += 1
+            xt = a + t * (b - a)
+            ft = q.residual(xt, airfoil)
+            same = np.sign(ft) == np.sign(fa)
+            c = np.where(same, a, b)
+            fc = np.where(same, fa, fb)
+            b = np.where(same, b, a)
+            fb = np.where(same, fb, fa)
+            a, fa = xt, ft
+            use_a = np.abs(fa) < np.abs(fb)
+            xm = np.where(use_a, a, b)
+            fm = np.where(use_a, fa, fb)
+            tol = 2 * rtol * np.abs(xm) + xtol
+            tl = tol / np.abs(b - c)
+            done = alive & ((tl > 0.5) | (fm == 0) | ~np.isfinite(tl))
+            if done.any():
+                x_out[idx[done]] = xm[done]
+                alive &= ~done
+                n_alive = int(np.count_nonzero(alive))
+                if n_alive == 0:
+                    break
+                if n_alive < 0.67 * alive.size:
+                    keep = np.flatnonzero(alive)
+                    idx, a, b, c, fa, fb, fc, tl = (v[keep] for v in (idx, a, b, c, fa, fb, fc, tl))
+                    q = q.take(keep)
+                    alive = np.ones(keep.size, dtype=bool)
+            xi = (a - b) / (c - b)
+            ph = (fa - fb) / (fc - fb)
+            quad = (ph * ph < xi) & ((1 - ph) ** 2 < 1 - xi)
+            t_q = fa / (fb - fa) * fc / (fb - fc) + (c - a) / (b - a) * fa / (fc - fa) * fb / (fc - fb)
+            t = np.clip(np.where(quad, t_q, 0.5), tl, 1 - tl)
+            if n_alive < alive.size:  # converged ones: bisect their (valid, finite) bracket
+                t[~alive] = 0.5
+    if n_alive:
+        raise ConvergenceError(
+            f"BEM inflow angle: the bracketed solve did not converge in {max_iter} iterations at {n_alive} of {n} "
+            f"elements (first indices {idx[alive][:10].tolist()}); raise max_iter or check the inputs"
+        )
+    return x_out, it
 
 
 def solve(rotor: Rotor, rotational_speed, axial_speed=0.0, *, density=DENSITY, viscosity=VISCOSITY,
@@ -657,7 +800,8 @@ def _solve_flat(rotor, flat, out_shape, *, swirl, tip_loss, hub_loss, xtol, max_
     rows = max(1, _CHUNK_ELEMENTS // N)
     for start in range(0, P, rows):
         sl = slice(start, min(P, start + rows))
-        el = _Elements(flat, sl, x, tip_loss, hub_loss, swirl)
+        el = _Elements(flat, sl, x, tip_loss, hub_loss, swirl,
+                       pass_chord_ratio=bool(getattr(rotor.airfoil, "needs_chord_ratio", False)))
         phi, it, q, w2 = _solve_chunk(el, rotor.airfoil, xtol, max_iter, start, x)
         iters = max(iters, it)
         rho = np.repeat(flat["rho"][sl], N)

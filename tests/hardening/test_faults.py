@@ -146,7 +146,7 @@ def misbehaving(monkeypatch):
 def test_a_raising_or_garbage_plugin_is_isolated_and_the_other_files_go_on(tmp_path, misbehaving):
     cat = fc.seeded_catalog(tmp_path)
     src = tmp_path / "mixed"
-    good = fc.write_synthetic_motors(src / "good.csv", 10, seed=5)
+    fc.write_synthetic_motors(src / "good.csv", 10, seed=5)
     (src / "x.raise").write_text("whatever")
     (src / "x.garbage").write_text("whatever")
     with pytest.warns(PluginWarning, match="divided by zero"):
@@ -164,7 +164,7 @@ def test_a_hanging_or_dying_plugin_is_stopped_by_the_timeout(tmp_path, misbehavi
     """Only with ``timeout`` (``catalog ingest --timeout S``) is read() run in a child process."""
     cat = fc.seeded_catalog(tmp_path)
     src = tmp_path / "mixed"
-    good = fc.write_synthetic_motors(src / "good.csv", 10, seed=5)
+    fc.write_synthetic_motors(src / "good.csv", 10, seed=5)
     (src / "x.hang").write_text("whatever")
     (src / "x.die").write_text("whatever")
     t0 = time.monotonic()
