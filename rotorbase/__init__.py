@@ -13,3 +13,26 @@ try:
     __version__ = _metadata.version("rotorbase")
 except _metadata.PackageNotFoundError:  # running from a source tree without install
     __version__ = "0.0.0+unknown"
+
+
+def _source_checkout_path():
+    """Let a source checkout import without installation.
+
+    The parts of rotorbase live in top-level folders of the repository (``catalog/``,
+    ``sizing/``, ...) that the installer maps to ``rotorbase.<part>``. When this package
+    is imported straight from a checkout (``python -c`` or ``python -m pytest`` in the
+    repository root puts the checkout first on ``sys.path``), those folders sit beside
+    this one rather than inside it, so the checkout root joins the package path. An
+    installed wheel has no such neighbours and is left alone.
+    """
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    root = here.parent
+    parts = ("catalog", "plugins", "regressions", "sizing", "datasets")
+    if (root / "pyproject.toml").is_file() and all((root / p / "__init__.py").is_file() for p in parts):
+        return [str(root)]
+    return []
+
+
+__path__ = list(__path__) + [p for p in _source_checkout_path() if p not in __path__]

@@ -192,6 +192,9 @@ class LowReynoldsAirfoil:
 
     def __call__(self, alpha, re, mach=0.0, chord_ratio=None):
         alpha = np.asarray(alpha, dtype=float)
+        shape = np.broadcast_shapes(alpha.shape, np.shape(re), np.shape(mach), np.shape(chord_ratio))
+        if alpha.ndim == 0:  # the in-place updates below need arrays, not numpy scalars
+            alpha = alpha.reshape(1)
         # One log of Re serves the power laws (same values as the *_at methods); a zero
         # exponent skips its exp. Temporaries are updated in place (this runs in the
         # inner loop of the BEM root).
@@ -257,6 +260,8 @@ class LowReynoldsAirfoil:
         cd = np.subtract(cd_att, fpd)
         cd *= wd
         cd += fpd
+        if cl.shape != shape:
+            cl, cd = cl.reshape(shape), cd.reshape(shape)
         return cl, cd
 
 

@@ -215,12 +215,14 @@ def _exported_cells(df: pd.DataFrame) -> list[list[str]]:
     return list(csv.reader(io.StringIO(to_csv(df), newline="")))[1:]
 
 
-_NO_BREAK = st.text(alphabet=st.characters(blacklist_characters="\r\n"), max_size=20)
+# Text a file can hold: lone surrogates cannot come out of any decoded file.
+_TEXT_CHARS = st.characters(codec="utf-8", blacklist_characters="\r\n")
+_NO_BREAK = st.text(alphabet=_TEXT_CHARS, max_size=20)
 
 
 @settings(max_examples=200, deadline=None)
 @given(cells=st.lists(st.one_of(st.sampled_from([c for c in fc.NASTY_CELLS if "\r" not in c]), _NO_BREAK,
-                                st.from_regex(r"[=+\-@\t][^\r\n]{0,10}", fullmatch=True)), min_size=1, max_size=8))
+                                st.from_regex(r"[=+\-@\t][^\r\n]{0,10}", fullmatch=True, alphabet=st.characters(codec="utf-8"))), min_size=1, max_size=8))
 def test_csv_export_neutralises_formula_cells(cells):
     out = _exported_cells(pd.DataFrame({"model": cells}))
     assert len(out) == len(cells)
