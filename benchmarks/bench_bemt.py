@@ -6,10 +6,12 @@ Both solve the same problem: generic rotors (Vu et al. 2019 eqs 10-11) with rand
 diameter 5-30 in, pitch ratio 0.3-0.8, 2-4 blades and 2,000-12,000 rpm, 21 stations,
 the calibrated low-Re airfoil, tip and hub loss and swirl, in hover. The baseline
 solves each blade element's inflow angle with scipy.optimize.brentq on the same
-residual (one Python call per element, scalar airfoil calls), on a random subsample of
-the points, timed in the same process and scaled to the full count. The batched solver
-is rotorbase.sizing.bemt.solve, which chunks the batch internally (memory stays at a
-few tens of MB whatever the number of points).
+residual with the same bracket sequence (one Python call per element, scalar airfoil
+calls through the model's float path), on a random subsample of the points, timed in
+the same process and scaled to the full count. The batched solver is
+rotorbase.sizing.bemt.solve, which chunks the batch internally (memory stays at a few
+tens of MB whatever the number of points). Timings are wall-clock: on a shared machine
+rerun and take the best.
 """
 
 from __future__ import annotations
@@ -144,8 +146,8 @@ def main(argv=None):
           f"(timed on {sub.size} points: {t_base_sub:.2f} s, scaled)")
     print(f"  speed-up                             : {t_base / t_batch:8.1f} x")
     print(f"  agreement with the baseline: {100 * np.mean(dev < 1e-6):.1f} % of the subsample within 1e-6 "
-          f"(median {np.median(dev):.1e}, max {dev.max():.1e}); the rest have a blade element past stall whose "
-          "residual has several roots, of which brentq and the batched solver pick different ones")
+          f"(median {np.median(dev):.1e}, max {dev.max():.1e}; both search the same brackets, so stalled "
+          "elements with several roots get the same one)")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,9 @@ convergence rate, and writes a predicted-vs-measured plot.
 (rotorbase.sizing.airfoil.CALIBRATED) and of the generic rotor
 (rotorbase.sizing.bemt.GENERIC_CALIBRATED) on a deterministic half of the propellers
 (the "fit" half: CRC32 of the model name is even) and reports the errors on the other
-half ("check") and on all; the constants printed are the ones stored in the code.
+half ("check") and on all. It prints the constants it finds; the stored ones change only
+when the held-out half does not get worse (a better fit-half objective alone is not
+enough: the search over medians has many local optima).
 
 Units: the UIUC files give rpm and coefficients CT = T/(rho n^2 D^4), CP = P/(rho n^3 D^5);
 air density does not enter the coefficients except through the Reynolds number, taken at
@@ -164,8 +166,7 @@ def family_table(err: pd.DataFrame) -> str:
 AIRFOIL_FREE = {
     "lift_slope": 0.5, "alpha0": 0.02, "cl_max": 0.2, "cd_min": 0.005, "drag_bucket": 0.02, "stall_width": 0.03,
     "lift_re_exponent": 0.05, "cl_max_re_exponent": 0.05, "drag_re_exponent": 0.1, "cl_design": 0.2, "cd90": 0.3,
-    "drag_stall_ratio": 0.1, "bubble_drag": 0.01, "bubble_reynolds": 2e4, "bucket_re_exponent": 0.1,
-    "rotational_augmentation": 0.5,
+    "drag_stall_ratio": 0.1,
 }
 
 
@@ -193,8 +194,7 @@ def calibrate_airfoil(props, start: af.LowReynoldsAirfoil, max_iter=600):
     def obj(z):
         a = make(z)
         if (a.lift_slope <= 0 or a.cl_max <= 0.3 or a.cd_min <= 0 or a.drag_bucket < 0 or a.stall_width <= 0.005
-                or a.cd90 < 0.5 or a.bubble_drag < 0 or a.bubble_reynolds < 5e3
-                or a.rotational_augmentation < 0):
+                or a.cd90 < 0.5):
             return 1e3
         ct, cp, _ = predict(props, a)
         return _objective(100 * (ct - ct_m) / ct_m, 100 * (cp - cp_m) / cp_m)

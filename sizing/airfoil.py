@@ -19,15 +19,13 @@ Any other callable with the same signature works (a tabulated polar, XFOIL outpu
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 #: Reynolds number the Re-dependent terms of :class:`LowReynoldsAirfoil` are scaled to.
 RE_REF = 1.0e5
-# Steepness of the laminar-separation-bubble drag step in ln(Re): the step rises from
-# 10 % to 90 % over a factor exp(2 ln 9 / 3) ~ 4.3 in Reynolds number.
-_BUBBLE_STEEPNESS = 3.0
 
 
 def prandtl_glauert(mach, mach_limit=0.7):
@@ -112,7 +110,12 @@ class LowReynoldsAirfoil:
       cd_fp = cd90 sin(alpha)**2 + cd_att(0); valid to +-180 deg;
     * blending          the attached values hold inside the stall angles x_s = cl_max/a,
       and blend into the flat plate over ``stall_width`` with a tanh weight; the drag
-      blends at ``drag_stall_ratio`` x_s (pressure drag rises before the lift stalls).
+      blends at ``drag_stall_ratio`` x_s (pressure drag rises before the lift stalls);
+    * rotation (option) Snel's stall delay on a rotating blade: with the local chord over
+      radius c/r passed as ``chord_ratio``, cl += rotational_augmentation (c/r)**2 x
+      (a x - cl), the lift lost to stall (clipped to [0, cl_max(Re)]). Snel's value is 3;
+      0 (the default, and :data:`CALIBRATED`) turns it off. The BEMT passes ``chord_ratio``
+      when :attr:`needs_chord_ratio` is true.
 
     Parameters
     ----------
@@ -138,6 +141,7 @@ class LowReynoldsAirfoil:
     mach_limit : float           Mach number where the Prandtl-Glauert factor is frozen. [-]
     re_min : float               Reynolds numbers below this are treated as this (keeps the
                                  power laws finite at a standing blade). [-]
+    rotational_augmentation : float  Coefficient of the (c/r)^2 stall-delay term (Snel: 3). [-]
 
     References
     ----------
@@ -147,6 +151,8 @@ class LowReynoldsAirfoil:
     AIAA 2011-1255 (the UIUC measurements used for calibration).
     S.F. Hoerner, Fluid-Dynamic Drag, 1965 (flat-plate normal force, cd90).
     L.A. Viterna, D.C. Janetzke, NASA TM-82944, 1982 (post-stall extrapolation to 90 deg).
+    H. Snel, R. Houwink, J. Bosschers, "Sectional prediction of lift coefficients on rotating
+    wind turbine blades in stall", ECN-C--93-052, 1994 (rotational augmentation).
     """
 
     lift_slope: float = 0.9 * 2.0 * np.pi
@@ -165,9 +171,6 @@ class LowReynoldsAirfoil:
     drag_stall_ratio: float = 1.0
     mach_limit: float = 0.7
     re_min: float = 1.0e3
-    bubble_drag: float = 0.0
-    bubble_reynolds: float = 5.0e4
-    bucket_re_exponent: float = 0.0
     rotational_augmentation: float = 0.0
 
     def lift_slope_at(self, re, mach=0.0):
@@ -193,14 +196,29 @@ class LowReynoldsAirfoil:
     def __call__(self, alpha, re, mach=0.0, chord_ratio=None):
         alpha = np.asarray(alpha, dtype=float)
         shape = np.broadcast_shapes(alpha.shape, np.shape(re), np.shape(mach), np.shape(chord_ratio))
-        if alpha.ndim == 0:  # the in-place updates below need arrays, not numpy scalars
-            alpha = alpha.reshape(1)
+        if shape == ():  # one section: plain floats (a scalar BEM loop calls this per step)
+            return self._scalar(float(alpha), float(re), float(mach),
+                                None if chord_ratio is None else float(chord_ratio))
+        # The in-place updates below need every alpha-derived temporary at the full shape.
+        alpha = np.broadcast_to(alpha, shape)
         # One log of Re serves the power laws (same values as the *_at methods); a zero
         # exponent skips its exp. Temporaries are updated in place (this runs in the
         # inner loop of the BEM root).
-        lr = np.log(np.maximum(np.asarray(re, dtype=float), self.re_min) * (1.0 / RE_REF))
-        pw = lambda k, c: np.exp(lr * k) * c if k else c  # noqa: E731
-        a = pw(self.lift_re_exponent, self.lift_slope) * prandtl_glauert(mach, self.mach_limit)
+        lr = np.log(np.maximum(np.atleast_1d(np.asarray(re, dtype=float)), self.re_min) * (1.0 / RE_REF))
+        def pw(k, c):  # c r**k
+            if not k:
+                return c
+            out = lr * k
+            np.exp(out, out=out)
+            out *= c
+            return out
+
+        pg = np.abs(np.atleast_1d(np.asarray(mach, dtype=float)))  # 1 / Prandtl-Glauert factor, in place
+        np.minimum(pg, self.mach_limit, out=pg)
+        pg *= pg
+        np.subtract(1.0, pg, out=pg)
+        np.sqrt(pg, out=pg)
+        a = pw(self.lift_re_exponent, self.lift_slope) / pg
         cl_hi = pw(self.cl_max_re_exponent, self.cl_max)
         x = alpha - pw(self.alpha0_re_exponent, self.alpha0)
         # Attached lift, capped at the lift limits (continuous, as the bracketed BEM
@@ -208,11 +226,9 @@ class LowReynoldsAirfoil:
         cl_lin = a * x
         cl_att = np.clip(cl_lin, -self.cl_min_ratio * cl_hi, cl_hi)
         cd0 = pw(-self.drag_re_exponent, self.cd_min)
-        if self.bubble_drag:  # laminar separation bubble: extra drag below bubble_reynolds
-            cd0 = cd0 + self.bubble_drag / (1.0 + np.exp(_BUBBLE_STEEPNESS * (lr - np.log(self.bubble_reynolds / RE_REF))))
         cd_att = cl_att - self.cl_design
         cd_att *= cd_att
-        cd_att *= pw(-self.bucket_re_exponent, self.drag_bucket)
+        cd_att *= self.drag_bucket
         cd_att += cd0
         # Stall angles relative to zero lift, in stall widths; the tanh weight is 1
         # between them: w = (1 - tanh(g (x - x_hi))) (1 + tanh(g (x - x_lo))) / 4.
@@ -264,6 +280,29 @@ class LowReynoldsAirfoil:
             cl, cd = cl.reshape(shape), cd.reshape(shape)
         return cl, cd
 
+    def _scalar(self, alpha, re, mach, chord_ratio):
+        """The same polar as :meth:`__call__` for one section, in floats (math module)."""
+        lr = math.log(max(re, self.re_min) / RE_REF)
+        m = min(abs(mach), self.mach_limit)
+        a = self.lift_slope * math.exp(self.lift_re_exponent * lr) / math.sqrt(1.0 - m * m)
+        cl_hi = self.cl_max * math.exp(self.cl_max_re_exponent * lr)
+        cl_lo = -self.cl_min_ratio * cl_hi
+        x = alpha - self.alpha0 * math.exp(self.alpha0_re_exponent * lr)
+        cl_lin = a * x
+        cl_att = min(max(cl_lin, cl_lo), cl_hi)
+        cd0 = self.cd_min * math.exp(-self.drag_re_exponent * lr)
+        cd_att = cd0 + self.drag_bucket * (cl_att - self.cl_design) ** 2
+        x_hi, x_lo, g = cl_hi / a, cl_lo / a, 1.0 / self.stall_width
+        w = 0.25 * (1.0 - math.tanh((x - x_hi) * g)) * (1.0 + math.tanh((x - x_lo) * g))
+        k = self.drag_stall_ratio
+        wd = w if k == 1.0 else 0.25 * (1.0 - math.tanh((x - k * x_hi) * g)) * (1.0 + math.tanh((x - k * x_lo) * g))
+        sn, cs = math.sin(alpha), math.cos(alpha)
+        cl = w * cl_att + (1.0 - w) * self.cd90 * sn * cs
+        if self.rotational_augmentation and chord_ratio is not None:
+            cl += self.rotational_augmentation * chord_ratio**2 * min(max(cl_lin - cl, 0.0), cl_hi)
+        cd = wd * cd_att + (1.0 - wd) * (self.cd90 * sn * sn + cd0)
+        return np.float64(cl), np.float64(cd)
+
 
 #: :class:`LowReynoldsAirfoil` with its global constants calibrated on measured UIUC static
 #: tests (volumes 1-2: the propellers with a geometry file and static data). How: the BEMT
@@ -272,9 +311,14 @@ class LowReynoldsAirfoil:
 #: median |CT| and |CP| errors plus a mean absolute log error, over the "fit" half of the
 #: propellers only (CRC32 of the model name even; the other half is held out). The search
 #: started from thin-cambered-plate values (0.9 x 2 pi, -3 deg, cl_max 1.2, cd_min 0.02,
-#: laminar Re^-0.5) and was refined in stages. Reproduce (re-runs the search from these
-#: values on the fit half and prints the errors of both halves):
+#: laminar Re^-0.5) and was refined in stages. Re-run the search from these values on the
+#: fit half (it prints the errors of both halves):
 #:     python benchmarks/validate_uiuc.py --calibrate
+#: With whole-step initial simplices the search finds other local optima (fit half CP
+#: ~8-9 %) whose held-out errors are no better (CP 12.6-13.4 % against 13.1 %), also with
+#: Snel's rotational augmentation free (fit: 1.05), so these constants are kept, and
+#: rotational_augmentation stays 0. Errors now (solver of sizing/bemt.py): all 9.0 % CT,
+#: 11.0 % CP; held-out half 10.2 %, 13.1 %.
 #: Never tuned per propeller: the same constants serve every rotor.
 CALIBRATED = LowReynoldsAirfoil(
     lift_slope=6.1824,  # [1/rad] at Re = 1e5 (0.98 x 2 pi)

@@ -5,7 +5,9 @@ blade element is its inflow angle phi, found by a *bracketed* root of one residu
 (Ning 2014), so the solve either converges on every element or raises
 :class:`~rotorbase.errors.ConvergenceError` naming where it could not; it never assumes
 zero load. The root solve is vectorised over operating points x blade elements at once
-(Chandrupatla's bracketed method on numpy arrays; the only Python loop is over iterations).
+(Chandrupatla's bracketed method on numpy arrays; the only Python loop is over iterations;
+sines and cosines come from one tan and one sqrt, which numpy computes several times
+faster, and blocks of 2**14 elements keep the temporaries in cache).
 
 The residual (derived here for a propeller, hover included)
 ----------------------------------------------------------
@@ -25,14 +27,21 @@ lambda_r = V / (Omega r), k = 1 with swirl, 0 without. It has no singularity at 
 (hover: sigma' cn = 4 F sin^2 phi) nor at phi = 0, which is why this form is used rather
 than Ning's a-based one (that divides by V). This is the METHOD.md annulus balance
 4 lambda F (lambda - lambda_c) r = (sigma/2) G (lambda^2 + r^2) written in phi.
-The bracket is (0, pi/2) when f(0+) > 0 (positive lift at zero inflow, the normal
-case) and (-pi/2, 0) otherwise (the element drives air upward); f(pi/2) < 0 and
-f(-pi/2) > 0 for any physical section polar, so a bracket exists except for impossible
-inputs, which raise.
+The first bracket is phi_e -+ (0.02 + 0.1 |phi_e|) around a small-angle estimate phi_e
+(momentum = blade element with the airfoil's lift curve linearised, one Prandtl pass;
+:func:`_inflow_estimate`); it holds a sign change on ~98 % of the benchmark's elements, which then
+need ~5 Chandrupatla steps instead of ~10. Elsewhere the full ranges are used: (0, pi/2)
+when f(0+) > 0 (positive lift at zero inflow, the normal case), narrowed to the side of
+the first bracket that keeps the sign change, and (-pi/2, 0) otherwise (the element
+drives air upward); f(pi/2) < 0 and f(-pi/2) > 0 for any physical section polar, so a
+bracket exists except for impossible inputs, which raise.
 
 Where a stalled section polar falls steeply with angle of attack, the residual can have
-several roots in the bracket (three close ones, typically); the solver returns one of
-them, deterministically for given inputs, as every BEM code does. Swirl lowers the
+several roots (about 6 % of the elements of the UIUC validation, with CALIBRATED); the
+solver returns the one in the bracket above, deterministically for given inputs, as every
+BEM code must choose one. A scalar loop with scipy's brentq and the same bracket
+sequence (benchmarks/bench_bemt.py) returns the same roots. Which root is taken moves the
+UIUC median errors by up to ~0.5 points (benchmarks/validate_uiuc.py). Swirl lowers the
 tangential speed by a' (profile drag included), which in hover leaves phi unchanged and
 lowers thrust and power by ~5 % on a typical 10 in propeller; ``swirl=False`` drops it.
 
@@ -74,7 +83,8 @@ SPEED_OF_SOUND = 340.3  # m/s
 
 # Bracket ends keep |phi| off 0 and pi/2 (tan and 1/cos are finite there).
 _PHI_EPS = 1e-9
-# Elements per chunk of the batched solve: keeps temporaries in cache and memory sane.
+# Elements per chunk of the batched solve: keeps temporaries in cache and memory sane
+# (2**14 was fastest of 2**11..2**16 on benchmarks/bench_bemt.py).
 _CHUNK_ELEMENTS = 1 << 14
 
 
@@ -533,12 +543,17 @@ class _Elements:
 
     def loss(self, sa):
         """Prandtl tip and hub loss F at |sin phi| = sa (all elements of this set). [-]"""
-        inv = 1.0 / np.maximum(sa, 1e-300)
+        inv = np.maximum(sa, 1e-300)
+        np.divide(-1.0, inv, out=inv)
         F = None
         if self.tip_loss:
-            F = np.arccos(np.exp(-self.k_tip * inv))
+            F = np.multiply(self.k_tip, inv)
+            np.exp(F, out=F)
+            np.arccos(F, out=F)
         if self.hub_loss:
-            Fh = np.arccos(np.exp(-self.k_hub * inv))
+            Fh = np.multiply(self.k_hub, inv)
+            np.exp(Fh, out=Fh)
+            np.arccos(Fh, out=Fh)
             F = Fh if F is None else np.multiply(F, Fh, out=F)
         if F is None:
             return np.ones_like(sa)
@@ -550,23 +565,31 @@ class _Elements:
         # sin and cos from one tan and one sqrt (numpy's float64 sin/cos cost ~5x more);
         # exact identities for |phi| < pi/2, where cos > 0.
         t = np.tan(phi)
-        sec = np.sqrt(1.0 + t * t)
-        c = 1.0 / sec
-        s = t * c
+        sec = t * t
+        sec += 1.0
+        np.sqrt(sec, out=sec)
+        c = np.divide(1.0, sec)
+        s = t
+        s *= c
         sa = np.abs(s)
         F = self.loss(sa)
         re = self.re0 * sec
-        mach = self.mach0 * sec
+        mach = np.multiply(self.mach0, sec, out=sec)
         alpha = self.twist - phi
         if self.pass_chord_ratio:
             cl, cd = airfoil(alpha, re, mach, chord_ratio=self.chord_ratio)
         else:
             cl, cd = airfoil(alpha, re, mach)
-        cn = cl * c - cd * s
-        ct = cl * s + cd * c
         sig = self.sigma
-        m = 4.0 * F * sa
-        f = sig * cn - m * s
+        m = F * sa if full else np.multiply(F, sa, out=sa)
+        m *= 4.0
+        cn = cl * c
+        cn -= cd * s
+        f = sig * cn
+        f -= m * s
+        if self.climb or full:
+            ct = cl * s
+            ct += cd * c
         if self.climb:
             f += self.lam * (m * c + sig * ct) if self.swirl else self.lam * (m * c)
         if not full:
@@ -578,6 +601,8 @@ class _Elements:
 # of Reynolds numbers (log-spaced), interpolated per element.
 _LIN_LOG_RE = np.linspace(np.log(1e3), np.log(1e8), 21)
 _LIN_ALPHA = (-0.02, 0.06)
+# The root loop compacts its unconverged set when it has shrunk below this fraction.
+_COMPACT = 0.67
 # Half-width of the first bracket around the estimate: absolute + relative. [rad]
 _EST_ABS, _EST_REL = 0.02, 0.1
 
@@ -601,10 +626,11 @@ def _inflow_estimate(el: _Elements, airfoil):
     sa = el.sigma * np.interp(lre, _LIN_LOG_RE, slope)
     theta = el.twist - np.interp(lre, _LIN_LOG_RE, alpha0)
     F = 1.0
-    for _ in range(2):
+    for first in (True, False):
         bq = sa - 4.0 * F * el.lam
         phi = (np.sqrt(bq * bq + 16.0 * F * sa * theta) - bq) / (8.0 * F)
-        F = np.clip(el.loss(np.abs(phi)), 1e-3, 1.0)
+        if first:
+            F = np.clip(el.loss(np.abs(phi)), 1e-3, 1.0)
     return phi
 
 
@@ -718,16 +744,23 @@ def _bem_root(el: _Elements, airfoil, a, b, fa, fb, *, xtol, max_iter, rtol=4 * 
                 n_alive = int(np.count_nonzero(alive))
                 if n_alive == 0:
                     break
-                if n_alive < 0.67 * alive.size:
+                if n_alive < _COMPACT * alive.size:
                     keep = np.flatnonzero(alive)
                     idx, a, b, c, fa, fb, fc, tl = (v[keep] for v in (idx, a, b, c, fa, fb, fc, tl))
                     q = q.take(keep)
                     alive = np.ones(keep.size, dtype=bool)
+            # Inverse quadratic step where valid (Chandrupatla's test), else bisection;
+            # t_q = fa fc / ((fb - fa)(fb - fc)) + (c - a)/(b - a) fa fb / ((fc - fa)(fc - fb)).
+            ba = b - a
+            d_bc = fb - fc
             xi = (a - b) / (c - b)
             ph = (fa - fb) / (fc - fb)
             quad = (ph * ph < xi) & ((1 - ph) ** 2 < 1 - xi)
-            t_q = fa / (fb - fa) * fc / (fb - fc) + (c - a) / (b - a) * fa / (fc - fa) * fb / (fc - fb)
-            t = np.clip(np.where(quad, t_q, 0.5), tl, 1 - tl)
+            t_q = fc / (fb - fa)
+            t_q -= (c - a) / ba * fb / (fc - fa)
+            t_q *= fa / d_bc
+            t = np.where(quad, t_q, 0.5)
+            np.clip(t, tl, 1 - tl, out=t)
             if n_alive < alive.size:  # converged ones: bisect their (valid, finite) bracket
                 t[~alive] = 0.5
     if n_alive:

@@ -23,6 +23,18 @@ Operating points (per rotor, the N branches in parallel on one battery):
   flight as the vector sum of weight and drag, spraying as the payload at the
   segment's mid-points, full throttle) and adds current x time to the charge drawn.
 
+Implementation (speed without changing the arithmetic): whatever depends on one part
+only is derived once per (parts, requirements) and cached on the parts
+(:class:`_Derived`: no-load-current coefficients, log propeller constants, flattened CT/CP
+tables with their interval increments, the frame margin per propeller, the cell-range
+margins per part and distinct cell count, usable charge per battery); the per-build
+work runs in blocks of :data:`BLOCK` builds, in place (``out=``) in scratch buffers
+reused from block to block and call to call (:class:`_Work`), written into
+preallocated outputs (optionally those of an earlier call, ``evaluate(..., out=...)``).
+Allocating ~100 temporaries per block cost as much as the arithmetic (heap growth and
+page faults). The part arrays of a :class:`Parts` must not be modified in place after
+its first evaluation (make a new :class:`Parts` instead).
+
 Battery open-circuit voltage is the cells' nominal voltage (3.7 V per LiPo cell unless
 the catalog says otherwise), so thrust-to-weight and hover throttle are judged at the
 middle of the discharge, under sag; at the end of the discharge the margins are smaller.
@@ -31,6 +43,7 @@ middle of the discharge, under sag; at the end of the discharge the margins are 
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -59,7 +72,7 @@ LIMITS = (
     ("battery_current", "battery C-rating current >= margin x full-throttle current"),
 )
 LIMIT_NAMES = tuple(n for n, _ in LIMITS)
-BLOCK = 8192  # builds per evaluation block (cache-sized)
+BLOCK = 8192  # builds per evaluation block (bounds the scratch memory: ~60 buffers x BLOCK)
 
 
 @dataclass(frozen=True)
@@ -155,10 +168,6 @@ class Parts:
     assumptions: tuple = field(default=())
 
 
-def _take(d: dict, idx) -> dict:
-    return {k: v[idx] for k, v in d.items()}
-
-
 def gtow(parts: Parts, req: Requirements, im, ip, esc_mass, ib):
     """Take-off mass of builds, closed with the structure and wire fractions. [kg]"""
     n = req.rotor_count
@@ -178,6 +187,7 @@ class _Derived:
 
     def __init__(self, parts: Parts, req: Requirements):
         mot, prop, esc, bat, tab = parts.motor, parts.prop, parts.esc, parts.battery, parts.table
+        self._local = threading.local()
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             self.alpha = float(req.no_load_exponent)
             # No-load current I0(omega) = i0a omega**alpha + i0b (Drela's I0 scaled from
@@ -187,6 +197,7 @@ class _Derived:
             self.kv, self.rm = mot["kv"], mot["rm"]
             self.i0a = np.where(known, mot["i0"] / wref**self.alpha, 0.0)
             self.i0b = np.where(known, 0.0, mot["i0"])
+            self.i0_all_scaled = bool(np.all(self.i0b == 0.0))
             self.kt0, self.kq0 = prop["kt0"], prop["kq0"]
             self.ln_kt0 = np.log(prop["kt0"])
             self.half_ln_ct_ref = 0.5 * np.log(prop["ct_ref"])
@@ -215,8 +226,20 @@ class _Derived:
             self.cells_esc = _cells_margin(s, esc["min_cells"][:, None], esc["max_cells"][:, None], esc["max_voltage"][:, None], req.cell_max_voltage).ravel()
             self.unknown = {k: bool(np.isnan(v).all()) for k, v in (("max_current", mot["max_current"]), ("max_power", mot["max_power"]), ("max_speed", prop["max_speed"]))}
 
+    def work(self, capacity: int) -> "_Work":
+        """This thread's scratch buffers (reused across calls: no fresh pages per call)."""
+        w = getattr(self._local, "work", None)
+        if w is None or w.capacity < capacity:
+            w = self._local.work = _Work(capacity)
+        return w
+
 
 def _derived(parts: Parts, req: Requirements) -> _Derived:
+    """The :class:`_Derived` arrays of (parts, req), cached on ``parts`` per requirements."""
+    try:
+        hash(req)
+    except TypeError:  # e.g. segments given as a list: no caching
+        return _Derived(parts, req)
     cache = parts.__dict__.setdefault("_derived_cache", {})
     d = cache.get(req)
     if d is None:
@@ -231,38 +254,76 @@ def _cells_margin(s, lo, hi, vmax, cell_max_voltage):
     return np.fmin(_range_margin(s, lo, hi), _upper(vmax, s * cell_max_voltage))
 
 
-def _index(d: _Derived, base, z):
+class _Work:
+    """Named scratch buffers of one block length, reused from block to block.
+
+    The evaluation writes every intermediate into these (``out=``), so a block
+    allocates nothing: with ~100 temporaries per block, allocation and the page
+    faults of a heap that grows and shrinks cost as much as the arithmetic.
+    """
+
+    def __init__(self, capacity: int):
+        self.capacity, self.n = capacity, capacity
+        self._bufs: dict = {}
+
+    def __call__(self, name, dtype=float):
+        b = self._bufs.get(name)
+        if b is None:
+            b = self._bufs[name] = np.empty(self.capacity, dtype=dtype)
+        return b[: self.n]
+
+    def i(self, name):
+        return self(name, np.intp)
+
+    def b(self, name):
+        return self(name, bool)
+
+
+def _gather(table, idx, out):
+    return np.take(table, idx, out=out, mode="clip")
+
+
+def _index(d: _Derived, W: _Work, base, z):
     """Grid interval k and fraction f of ln-speeds z (clamped to the table, as PropellerTable.lookup)."""
-    x = z * d.inv
+    x = W("ix")
+    np.multiply(z, d.inv, out=x)
     x += d.off
-    np.maximum(x, 0.0, out=x)
-    np.minimum(x, d.gmax, out=x)
-    i = x.astype(np.intp)
-    x -= i
-    i += base
-    return i, x
+    np.clip(x, 0.0, d.gmax, out=x)
+    fl = W("ifl")
+    np.floor(x, out=fl)
+    k = W.i("ik")
+    np.copyto(k, fl, casting="unsafe")
+    x -= fl
+    k += base
+    return k, x
 
 
-def _no_load(d: _Derived, i0a, i0b, w):
-    i0 = np.sqrt(w) if d.alpha == 0.5 else np.power(w, d.alpha)
-    i0 *= i0a
-    i0 += i0b
-    return i0
+def _no_load(d: _Derived, i0a, i0b, w, out):
+    if d.alpha == 0.5:
+        np.sqrt(w, out=out)
+    else:
+        np.power(w, d.alpha, out=out)
+    out *= i0a
+    if not d.i0_all_scaled:
+        out += i0b
+    return out
 
 
-def _hover_core(d: _Derived, ln_target, z, base, kv, rm, i0a, i0b, kq0, r_esc, extra_power=None):
+def _hover_core(d: _Derived, W: _Work, tag, ln_target, z, base, kv, rm, i0a, i0b, kq0, r_esc, extra_power=None):
     """Motor-side point for a thrust per rotor (static rotor + extra shaft power [W]).
 
-    ``ln_target`` is ln(T / kT0), ``z`` the ln-speed guess (at the reference CT). Two
-    Newton steps on ln CT(omega) + 2 ln omega = ln(T / kT0), in z = ln omega, with the
-    table's d ln CT / d ln omega; CP follows to first order in the last step.
+    ``ln_target`` is ln(T / kT0), ``z`` the ln-speed guess at the reference CT
+    (overwritten by the speed). Two Newton steps on ln CT(omega) + 2 ln omega =
+    ln(T / kT0) in z = ln omega, with the table's d ln CT / d ln omega; CP follows to
+    first order in the last step. Results live in the buffers tagged ``tag``.
     """
+    dc, ct, c0, res = W("h_dc"), W("h_ct"), W("h_c0"), W("h_res")
     for _ in range(2):  # Newton on ln(CT) + 2 ln(omega) = ln(T / kT)
-        k, f = _index(d, base, z)
-        dc = d.dctf.take(k, mode="clip")
-        ct = f * dc
-        ct += d.ctf.take(k, mode="clip")
-        res = np.log(ct)
+        k, f = _index(d, W, base, z)
+        _gather(d.dctf, k, dc)
+        np.multiply(f, dc, out=ct)
+        ct += _gather(d.ctf, k, c0)
+        np.log(ct, out=res)
         res += z
         res += z
         res -= ln_target
@@ -270,92 +331,126 @@ def _hover_core(d: _Derived, ln_target, z, base, kv, rm, i0a, i0b, kq0, r_esc, e
         dc /= ct
         dc += 2.0
         res /= dc  # minus the Newton step in z
-        z = z - res
-    dp = d.dcpf.take(k, mode="clip")
-    cp = f * dp
-    cp += d.cpf.take(k, mode="clip")
+        z -= res
+    dp, cp = dc, ct
+    _gather(d.dcpf, k, dp)
+    np.multiply(f, dp, out=cp)
+    cp += _gather(d.cpf, k, c0)
     dp *= d.inv
     dp /= cp  # d ln CP / d ln omega
     dp *= res
     np.negative(dp, out=dp)
     cp *= np.exp(dp, out=dp)
     w = np.exp(z, out=z)
-    current = cp * kq0
+    current = W("hc" + tag)
+    np.multiply(cp, kq0, out=current)
     current *= w
     current *= w
     if extra_power is not None:
-        current += extra_power / w
+        current += np.divide(extra_power, w, out=c0)
     current *= kv
-    current += _no_load(d, i0a, i0b, w)
-    v_motor = w / kv
-    v_motor += current * rm
-    power = current * r_esc
+    current += _no_load(d, i0a, i0b, w, c0)
+    v_motor = W("hv" + tag)
+    np.divide(w, kv, out=v_motor)
+    v_motor += np.multiply(current, rm, out=c0)
+    power = W("hp" + tag)
+    np.multiply(current, r_esc, out=power)
     power += v_motor
     power *= current  # drawn from the bus per rotor [W]
     return w, current, v_motor, power
 
 
-def _full_core(d: _Derived, req, base, kv, rm, i0a, i0b, kq0, kt0, v_oc, r_b, r_esc, iterations=3):
+def _full_core(d: _Derived, W: _Work, req, base, kv, rm, i0a, i0b, kq0, kt0, v_oc, r_b, r_esc, iterations=3):
     """Full-throttle point: quadratic in omega with CP and I0 frozen, fixed-point refreshed.
 
     Each refresh shrinks the error by about |d ln CP / d ln omega| ~ 0.05; CT and CP at
     the final speed follow to first order from the last table lookup.
     """
     n = req.rotor_count
-    r_tot = rm + r_esc
-    r_tot += n * r_b
-    b = 1.0 / kv
-    b2 = b * b
-    big_k = kq0 * kv
+    c0 = W("f_c0")
+    r_tot = W("f_rt")
+    np.add(rm, r_esc, out=r_tot)
+    r_tot += np.multiply(r_b, n, out=c0)
+    b, b2 = W("f_b"), W("f_b2")
+    np.divide(1.0, kv, out=b)
+    np.multiply(b, b, out=b2)
+    # omega = -2 c / (b + sqrt(b^2 - 4 a c)) with a = kQ0 CP Kv R_tot, written with
+    # c2 = -2 c and k2 = 2 kQ0 Kv R_tot: omega = c2 / (b + sqrt(b^2 + k2 CP c2)).
+    big_k = W("f_k")
+    np.multiply(kq0, kv, out=big_k)
     big_k *= r_tot
-    big_k *= -4.0
-    w = 0.8 * kv * v_oc
-    c_fixed = req.auxiliary_power / np.maximum(v_oc, 1e-9)  # payload current at V_oc (small)
+    big_k *= 2.0
+    r_tot2 = W("f_rt2")
+    np.multiply(r_tot, -2.0, out=r_tot2)
+    w, w_prev = W("f_w"), W("f_wp")
+    np.multiply(kv, 0.8, out=w)
+    w *= v_oc
+    c_fixed = W("f_cf")  # payload current at V_oc (small) through the battery resistance
+    np.maximum(v_oc, 1e-9, out=c_fixed)
+    np.divide(req.auxiliary_power, c_fixed, out=c_fixed)
     c_fixed *= r_b
     c_fixed -= v_oc
-    for it in range(iterations):
-        w_prev = w
-        k, f = _index(d, base, np.log(w))
-        dp = d.dcpf.take(k, mode="clip")
-        cp = f * dp
-        cp += d.cpf.take(k, mode="clip")
-        c = _no_load(d, i0a, i0b, w)
-        c *= r_tot
-        c += c_fixed
-        disc = big_k * cp
+    c_fixed *= -2.0
+    zl, dp, cp, c, disc = W("f_z"), W("f_dp"), W("f_cp"), W("f_c"), W("f_disc")
+    for _ in range(iterations):
+        w, w_prev = w_prev, w
+        np.log(w_prev, out=zl)
+        k, f = _index(d, W, base, zl)
+        _gather(d.dcpf, k, dp)
+        np.multiply(f, dp, out=cp)
+        cp += _gather(d.cpf, k, c0)
+        _no_load(d, i0a, i0b, w_prev, c)
+        c *= r_tot2
+        c += c_fixed  # c2 = -2 c
+        np.multiply(big_k, cp, out=disc)
         disc *= c
         disc += b2
         np.maximum(disc, 0.0, out=disc)
         np.sqrt(disc, out=disc)
         disc += b
-        w = c / disc
-        w *= -2.0
+        np.divide(c, disc, out=w)
         np.fmax(w, 0.0, out=w)  # 0 where the motor cannot turn (c >= 0)
-    dc = d.dctf.take(k, mode="clip")
-    ct = f * dc
-    ct += d.ctf.take(k, mode="clip")
-    ratio = w / w_prev
+    dc, ct = W("f_dc"), W("f_ct")
+    _gather(d.dctf, k, dc)
+    np.multiply(f, dc, out=ct)
+    ct += _gather(d.ctf, k, c0)
+    # First order in ln(omega / omega_prev) (clamped: omega = 0 where the motor cannot
+    # turn, and then thrust and torque are 0 whatever the coefficients).
+    lr = W("f_ratio")
+    np.divide(w, w_prev, out=lr)
     stuck = ~(w_prev > 0)
     if stuck.any():
-        ratio[stuck] = 1.0
+        lr[stuck] = 1.0
+    np.log(lr, out=lr)
+    np.maximum(lr, -50.0, out=lr)
     dc *= d.inv
     dc /= ct
-    ct *= np.power(ratio, dc, out=dc)
+    dc *= lr
+    ct *= np.exp(dc, out=dc)
     dp *= d.inv
     dp /= cp
-    cp *= np.power(ratio, dp, out=dp)
-    current = cp * kq0
+    dp *= lr
+    cp *= np.exp(dp, out=dp)
+    current = W("f_i")
+    np.multiply(cp, kq0, out=current)
     current *= w
     current *= w
     current *= kv
-    current += _no_load(d, i0a, i0b, w)
-    thrust = ct * kt0
+    current += _no_load(d, i0a, i0b, w, c0)
+    thrust = W("f_t")
+    np.multiply(ct, kt0, out=thrust)
     thrust *= w
     thrust *= w
-    v_motor = w / kv
-    v_motor += current * rm
-    v_motor *= current
-    return w, current, thrust, v_motor
+    power = W("f_p")
+    np.divide(w, kv, out=power)
+    power += np.multiply(current, rm, out=c0)
+    power *= current
+    return w, current, thrust, power
+
+
+def _flat(*arrays, dtype=float):
+    arrays = np.broadcast_arrays(*(np.asarray(a) for a in arrays))
+    return arrays[0].shape, [np.ascontiguousarray(a, dtype=t).ravel() for a, t in zip(arrays, dtype)]
 
 
 def _hover(parts, req, im, ip, thrust, r_esc, extra_power=0.0, base=None):
@@ -366,28 +461,48 @@ def _hover(parts, req, im, ip, thrust, r_esc, extra_power=0.0, base=None):
     order in the last step. Independent of the battery.
     """
     d = _derived(parts, req)
-    im, ip = np.asarray(im, dtype=np.intp), np.asarray(ip, dtype=np.intp)
+    shape, (im, ip, thrust, r_esc, extra) = _flat(im, ip, thrust, r_esc, extra_power, dtype=(np.intp, np.intp, float, float, float))
+    has_extra = not np.all(extra == 0.0)
+
+    def block(W, sl):
+        ln_target = np.log(thrust[sl]) - d.ln_kt0[ip[sl]]
+        z = 0.5 * ln_target - d.half_ln_ct_ref[ip[sl]]
+        m, p = im[sl], ip[sl]
+        return _hover_core(d, W, "", ln_target, z, d.base[p], d.kv[m], d.rm[m], d.i0a[m], d.i0b[m], d.kq0[p], r_esc[sl], extra[sl] if has_extra else None)
+
+    return _blocks(d, im.size, shape, 4, block)
+
+
+def _blocks(d: _Derived, size, shape, n_out, block):
+    """Run ``block(work, slice)`` over blocks of BLOCK items, into ``n_out`` new arrays."""
+    outs = [np.empty(size) for _ in range(n_out)]
+    W = d.work(min(size, BLOCK))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        thrust = np.asarray(thrust, dtype=float)
-        ln_target = np.log(thrust) - d.ln_kt0[ip]
-        z = 0.5 * ln_target - d.half_ln_ct_ref[ip]
-        extra = None if np.all(np.asarray(extra_power) == 0.0) else np.asarray(extra_power, dtype=float)
-        return _hover_core(d, ln_target, z, d.base[ip], d.kv[im], d.rm[im], d.i0a[im], d.i0b[im], d.kq0[ip], np.asarray(r_esc, dtype=float), extra)
+        for s in range(0, size, BLOCK):
+            sl = slice(s, s + BLOCK)
+            W.n = min(BLOCK, size - s)
+            for o, r in zip(outs, block(W, sl)):
+                o[sl] = r
+    return tuple(o.reshape(shape) for o in outs)
 
 
-def _bus(power_total, v_oc, r_b):
+def _bus(W: _Work, tag, power_total, v_oc, r_b):
     """Battery current and bus voltage for a total power drawn (sag): P = (V_oc - R I) I."""
-    disc = r_b * power_total
+    disc = W("b_d")
+    np.multiply(r_b, power_total, out=disc)
     disc *= -4.0
-    disc += v_oc * v_oc
-    ok = disc >= 0.0
-    current = np.sqrt(disc)
+    disc += np.multiply(v_oc, v_oc, out=W("b_t"))
+    ok = W.b("bo" + tag)
+    np.greater_equal(disc, 0.0, out=ok)
+    current = W("bi" + tag)
+    np.sqrt(disc, out=current)
     current += v_oc
     np.divide(power_total, current, out=current)
     current *= 2.0
     if not ok.all():
         current[~ok] = np.inf
-    v_bus = r_b * current
+    v_bus = W("bv" + tag)
+    np.multiply(r_b, current, out=v_bus)
     np.subtract(v_oc, v_bus, out=v_bus)
     return current, v_bus, ok
 
@@ -399,10 +514,13 @@ def _full_throttle(parts, req, im, ip, v_oc, r_b, r_esc, iterations=3, base=None
     the final speed follow to first order from the last table lookup.
     """
     d = _derived(parts, req)
-    im, ip = np.asarray(im, dtype=np.intp), np.asarray(ip, dtype=np.intp)
-    v_oc, r_b, r_esc = (np.asarray(x, dtype=float) for x in (v_oc, r_b, r_esc))
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        return _full_core(d, req, d.base[ip], d.kv[im], d.rm[im], d.i0a[im], d.i0b[im], d.kq0[ip], d.kt0[ip], v_oc, r_b, r_esc, iterations)
+    shape, (im, ip, v_oc, r_b, r_esc) = _flat(im, ip, v_oc, r_b, r_esc, dtype=(np.intp, np.intp, float, float, float))
+
+    def block(W, sl):
+        m, p = im[sl], ip[sl]
+        return _full_core(d, W, req, d.base[p], d.kv[m], d.rm[m], d.i0a[m], d.i0b[m], d.kq0[p], d.kt0[p], v_oc[sl], r_b[sl], r_esc[sl], iterations)
+
+    return _blocks(d, im.size, shape, 4, block)
 
 
 #: Per-build outputs of :func:`evaluate` (besides ``margins``).
@@ -410,7 +528,7 @@ OUTPUTS = ("gtow", "hover_time", "hover_speed", "hover_current", "hover_motor_cu
            "max_current", "max_thrust", "thrust_to_weight", "max_speed", "tip_mach", "charge_drawn", "usable_charge", "cost")
 
 
-def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=None):
+def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=None, out=None):
     """Evaluate builds (index arrays into the parts), vectorised.
 
     Parameters
@@ -421,6 +539,11 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
                                   ``esc_override`` is given.
     esc_override : dict, optional A virtual ESC (``mass``, ``resistance`` arrays, and
                                   NaN ratings) used by the search for bounds.
+    out : dict, optional          The result of an earlier call, to be overwritten instead
+                                  of allocating ~30 new arrays (fresh memory costs a page
+                                  fault per 4 kB, as much as the arithmetic): used when it
+                                  has this call's shape, or for 1-D builds when it is at
+                                  least as long (the result is then a prefix view of it).
 
     Returns
     -------
@@ -432,9 +555,10 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
     unknown], and ``margins`` (dict limit -> relative margin, NaN when not checkable).
 
     Every build gets the whole evaluation (hover and full-throttle operating points,
-    every mission segment, the mass closure and all limits); the work is done in
-    cache-sized blocks written into preallocated outputs, on part-level arrays derived
-    once per catalog (:class:`_Derived`).
+    every mission segment, the mass closure and all limits). The work is done in
+    cache-sized blocks, in place in reused scratch buffers (:class:`_Work`), written
+    into preallocated outputs, from part-level arrays derived once per catalog
+    (:class:`_Derived`).
     """
     im, ip, ie, ib = np.broadcast_arrays(*(np.asarray(x, dtype=np.intp) for x in (im, ip, ie, ib)))
     shape = im.shape
@@ -442,54 +566,74 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
     esc = None if esc_override is None else {k: np.broadcast_to(np.asarray(v, dtype=float), shape).ravel() for k, v in esc_override.items()}
     d = _derived(parts, req)
     size = im.size
-    out = {k: np.empty(size) for k in OUTPUTS}
-    margins = {k: np.empty(size) for k in LIMIT_NAMES}
+    if out is not None and _reusable(out, shape, size):
+        margins = {k: out["margins"][k].reshape(-1)[:size] for k in LIMIT_NAMES}
+        out = {k: out[k].reshape(-1)[:size] for k in OUTPUTS}
+    else:
+        out = {k: np.empty(size) for k in OUTPUTS}
+        margins = {k: np.empty(size) for k in LIMIT_NAMES}
+    W = d.work(min(size, BLOCK))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for s in range(0, size, BLOCK):  # cache-sized blocks: 1.5-2 x faster than one huge batch
+        for s in range(0, size, BLOCK):  # blocks: the scratch buffers stay small
             sl = slice(s, s + BLOCK)
+            W.n = min(BLOCK, size - s)
             e = None if esc is None else {k: v[sl] for k, v in esc.items()}
-            _block(parts, d, req, im[sl], ip[sl], ie[sl], ib[sl], e, {k: v[sl] for k, v in out.items()}, {k: v[sl] for k, v in margins.items()})
+            _block(parts, d, W, req, im[sl], ip[sl], ie[sl], ib[sl], e, {k: v[sl] for k, v in out.items()}, {k: v[sl] for k, v in margins.items()})
     res = {k: v.reshape(shape) for k, v in out.items()}
     res["margins"] = {k: v.reshape(shape) for k, v in margins.items()}
     return res
 
 
-def _block(parts, d: _Derived, req, im, ip, ie, ib, esc, o, mg):
+def _reusable(out: dict, shape, size) -> bool:
+    """Whether an earlier result can hold this call's: same shape, or 1-D and at least as long."""
+    arrays = [out.get(k) for k in OUTPUTS] + [out.get("margins", {}).get(k) for k in LIMIT_NAMES]
+    for a in arrays:
+        if not isinstance(a, np.ndarray) or a.dtype != float or not a.flags.c_contiguous:
+            return False
+        if a.shape != shape and not (len(shape) == 1 and a.ndim == 1 and a.size >= size):
+            return False
+    return True
+
+
+def _block(parts, d: _Derived, W: _Work, req, im, ip, ie, ib, esc, o, mg):
     """One block of builds: every output written into the views ``o`` and ``mg``."""
     n = req.rotor_count
     mot, prop, bat = parts.motor, parts.prop, parts.battery
     if esc is None:
         pe = parts.esc
-        e_mass, r_e, e_price = pe["mass"][ie], pe["resistance"][ie], pe["price"][ie]
-        e_cont, e_burst = pe["continuous"][ie], pe["burst"][ie]
+        e_mass, r_e = _gather(pe["mass"], ie, W("e_mass")), _gather(pe["resistance"], ie, W("e_r"))
     else:
-        e_mass, r_e, e_price, e_cont, e_burst = esc["mass"], esc["resistance"], esc["price"], esc["continuous"], esc["burst"]
-    kv, rm, i0a, i0b = d.kv[im], d.rm[im], d.i0a[im], d.i0b[im]
-    kq0, base = d.kq0[ip], d.base[ip]
-    v_oc, r_b = bat["voltage"][ib], bat["resistance"][ib]
+        e_mass, r_e = esc["mass"], esc["resistance"]
+    kv, rm, i0a, i0b = (_gather(getattr(d, a), im, W("m_" + a)) for a in ("kv", "rm", "i0a", "i0b"))
+    kq0, base = _gather(d.kq0, ip, W("p_kq0")), _gather(d.base, ip, W.i("p_base"))
+    v_oc, r_b = _gather(bat["voltage"], ib, W("b_v")), _gather(bat["resistance"], ib, W("b_r"))
+    t = W("t")
+    aux = req.auxiliary_power
 
     m = o["gtow"]
-    np.add(mot["mass"][im], prop["mass"][ip], out=m)
+    _gather(mot["mass"], im, m)
+    m += _gather(prop["mass"], ip, t)
     m += e_mass
     m *= n
     m += req.fixed_mass
-    m += bat["mass"][ib]
+    m += _gather(bat["mass"], ib, t)
     m /= req.closure_divisor
-    weight = m * G
-    aux = req.auxiliary_power
+    weight = W("weight")
+    np.multiply(m, G, out=weight)
 
     # Hover at take-off weight: the reported hover point.
-    ln_w = np.log(weight)
-    ln_target = ln_w - (d.ln_kt0[ip] + math.log(n))
-    z = 0.5 * ln_target
-    z -= d.half_ln_ct_ref[ip]
-    w_h, i_mh, v_mh, p_h = _hover_core(d, ln_target, z, base, kv, rm, i0a, i0b, kq0, r_e)
-    o["hover_speed"][...] = w_h
+    ln_target, z = W("h_lt"), o["hover_speed"]
+    np.log(weight, out=ln_target)
+    ln_target -= math.log(n)
+    ln_target -= _gather(d.ln_kt0, ip, t)
+    np.multiply(ln_target, 0.5, out=z)
+    z -= _gather(d.half_ln_ct_ref, ip, t)
+    w_h, i_mh, v_mh, p_h = _hover_core(d, W, "h", ln_target, z, base, kv, rm, i0a, i0b, kq0, r_e)
     o["hover_motor_current"][...] = i_mh
     p_tot = o["hover_power"]
     np.multiply(p_h, n, out=p_tot)
     p_tot += aux
-    i_bat_h, v_bus_h, ok_h = _bus(p_tot, v_oc, r_b)
+    i_bat_h, v_bus_h, ok_h = _bus(W, "h", p_tot, v_oc, r_b)
     all_ok_h = bool(ok_h.all())
     thr = o["hover_throttle"]
     np.multiply(i_mh, r_e, out=thr)
@@ -497,14 +641,14 @@ def _block(parts, d: _Derived, req, im, ip, ie, ib, esc, o, mg):
     thr /= v_bus_h
     np.multiply(thr, i_mh, out=o["hover_current"])
     usable = o["usable_charge"]
-    np.take(d.usable, ib, out=usable)
+    _gather(d.usable, ib, usable)
     ht = o["hover_time"]
     np.divide(usable, i_bat_h, out=ht)
     if not all_ok_h:
         ht[~ok_h] = 0.0
 
     # Full throttle at the nominal voltage under sag.
-    w_f, i_f, t_f, p_f = _full_core(d, req, base, kv, rm, i0a, i0b, kq0, d.kt0[ip], v_oc, r_b, r_e)
+    w_f, i_f, t_f, p_f = _full_core(d, W, req, base, kv, rm, i0a, i0b, kq0, _gather(d.kt0, ip, W("p_kt0")), v_oc, r_b, r_e)
     o["max_speed"][...] = w_f
     o["max_current"][...] = i_f
     o["max_thrust"][...] = t_f
@@ -515,18 +659,20 @@ def _block(parts, d: _Derived, req, im, ip, ie, ib, esc, o, mg):
     # Mission: charge drawn over the segments; sustained currents for the ESC rating.
     charge = o["charge_drawn"]
     charge[...] = 0.0
-    sustained = i_mh.copy()
+    sustained = W("sustained")
+    np.copyto(sustained, i_mh)
     if not all_ok_h:
         sustained[~ok_h] = np.inf
-    feasible_power = ok_h if all_ok_h else ok_h.copy()
+    feasible_power = W.b("feasible_power")
+    np.copyto(feasible_power, ok_h)
     all_ok = all_ok_h
     for seg in req.mission_segments():  # a loop over a mission's few segments
         if seg.full_throttle:
-            p_seg = p_f * n
+            p_seg = W("seg_p")
+            np.multiply(p_f, n, out=p_seg)
             p_seg += aux
-            i_seg, _, ok = _bus(p_seg, v_oc, r_b)
-            i_seg *= seg.duration
-            charge += i_seg
+            i_seg, _, ok = _bus(W, "s", p_seg, v_oc, r_b)
+            charge += np.multiply(i_seg, seg.duration, out=t)
         else:
             if seg.thrust_ratio == 1.0 and seg.mass_drop == 0.0 and seg.drag == 0.0 and seg.climb_rate == 0.0:
                 i_ms, i_seg, ok = i_mh, i_bat_h, ok_h  # hover at take-off weight: computed above
@@ -534,41 +680,40 @@ def _block(parts, d: _Derived, req, im, ip, ie, ib, esc, o, mg):
                 w_s = (m - seg.mass_drop) * G * seg.thrust_ratio
                 thrust = np.sqrt(w_s * w_s + seg.drag * seg.drag) / n
                 extra = thrust * seg.climb_rate + seg.drag * seg.speed / n
-                lt = np.log(thrust)
-                lt -= d.ln_kt0[ip]
-                zs = 0.5 * lt
-                zs -= d.half_ln_ct_ref[ip]
-                _, i_ms, _, p_s = _hover_core(d, lt, zs, base, kv, rm, i0a, i0b, kq0, r_e, extra)
+                lt, zs = W("s_lt"), W("s_z")
+                np.log(thrust, out=lt)
+                lt -= _gather(d.ln_kt0, ip, t)
+                np.multiply(lt, 0.5, out=zs)
+                zs -= _gather(d.half_ln_ct_ref, ip, t)
+                _, i_ms, _, p_s = _hover_core(d, W, "s", lt, zs, base, kv, rm, i0a, i0b, kq0, r_e, extra)
                 p_s *= n
                 p_s += aux
-                i_seg, _, ok = _bus(p_s, v_oc, r_b)
-            seg_ok = bool(ok.all())
-            if seg_ok:
-                charge += i_seg * seg.duration
+                i_seg, _, ok = _bus(W, "s", p_s, v_oc, r_b)
+            if ok.all():
+                charge += np.multiply(i_seg, seg.duration, out=t)
                 np.maximum(sustained, i_ms, out=sustained)
             else:
                 charge += np.where(ok, i_seg, np.inf) * seg.duration
                 np.maximum(sustained, np.where(ok, i_ms, np.inf), out=sustained)
-        if not bool(ok.all()):
-            if all_ok:
-                feasible_power = feasible_power.copy()
+        if not ok.all():
             feasible_power &= ok
             all_ok = False
 
     # Limits (relative margins; NaN where the limit is unknown).
-    mg["prop_frame"][...] = d.frame[ip]
+    _gather(d.frame, ip, mg["prop_frame"])
     if d.prop_range_unknown:
         mg["prop_motor_range"][...] = np.nan
     else:
         mg["prop_motor_range"][...] = _range_margin(prop["diameter"][ip], mot["min_prop"][im], mot["max_prop"][im], rtol=0.005)
-    si = d.s_idx[ib]
-    k = im * d.n_s
+    si = _gather(d.s_idx, ib, W.i("si"))
+    k = W.i("k")
+    np.multiply(im, d.n_s, out=k)
     k += si
-    np.take(d.cells_motor, k, out=mg["cells_motor"])
+    _gather(d.cells_motor, k, mg["cells_motor"])
     if esc is None:
         np.multiply(ie, d.n_s, out=k)
         k += si
-        np.take(d.cells_esc, k, out=mg["cells_esc"])
+        _gather(d.cells_esc, k, mg["cells_esc"])
     else:
         mg["cells_esc"][...] = _cells_margin(bat["series"][ib], esc["min_cells"], esc["max_cells"], esc["max_voltage"], req.cell_max_voltage)
     x = mg["thrust_to_weight"]
@@ -580,42 +725,48 @@ def _block(parts, d: _Derived, req, im, ip, ie, ib, esc, o, mg):
     if not all_ok_h:
         x[~ok_h] = -1.0
     tip = o["tip_mach"]
-    np.multiply(w_f, d.tip_factor[ip], out=tip)
+    np.multiply(w_f, _gather(d.tip_factor, ip, t), out=tip)
     x = mg["tip_mach"]
     np.maximum(tip, 1e-12, out=x)
     np.divide(req.max_tip_mach, x, out=x)
     x -= 1.0
-    for name, key, lim, value in (("prop_speed", "max_speed", prop, w_f), ("motor_current", "max_current", mot, i_f), ("motor_power", "max_power", mot, p_f)):
+    for name, key, lim, idx, value in (("prop_speed", "max_speed", prop, ip, w_f), ("motor_current", "max_current", mot, im, i_f), ("motor_power", "max_power", mot, im, p_f)):
         x = mg[name]
         if d.unknown[key]:
             x[...] = np.nan
         else:
-            np.divide(lim[key][ip if lim is prop else im], value, out=x)
+            np.divide(_gather(lim[key], idx, t), value, out=x)
             x -= 1.0
     x = mg["endurance"]
     np.divide(usable, charge, out=x)
     x -= 1.0
     if not all_ok:
         x[~feasible_power] = -1.0
+    if esc is None:
+        e_cont, e_burst = _gather(parts.esc["continuous"], ie, W("e_c")), _gather(parts.esc["burst"], ie, W("e_b"))
+    else:
+        e_cont, e_burst = esc["continuous"], esc["burst"]
     x = mg["esc_continuous"]
     sustained *= req.esc_sustained_margin
     np.maximum(sustained, i_f, out=sustained)
     np.divide(e_cont, sustained, out=x)
     x -= 1.0
     x = mg["esc_burst"]
-    np.divide(e_burst, i_f * req.esc_burst_margin, out=x)
+    np.divide(e_burst, np.multiply(i_f, req.esc_burst_margin, out=t), out=x)
     x -= 1.0
     x = mg["battery_current"]
-    cur = i_f * n
-    cur += aux / v_oc
+    cur = W("cur")
+    np.divide(aux, v_oc, out=cur)
+    cur += np.multiply(i_f, n, out=t)
     cur *= req.battery_margin
-    np.divide(bat["max_current"][ib], cur, out=x)
+    np.divide(_gather(bat["max_current"], ib, t), cur, out=x)
     x -= 1.0
     c = o["cost"]
-    np.add(mot["price"][im], prop["price"][ip], out=c)
-    c += e_price
+    _gather(mot["price"], im, c)
+    c += _gather(prop["price"], ip, t)
+    c += esc["price"] if esc is not None else _gather(parts.esc["price"], ie, t)
     c *= n
-    c += bat["price"][ib]
+    c += _gather(bat["price"], ib, t)
 
 
 def _upper(limit, value):
@@ -633,20 +784,21 @@ def _range_margin(x, lo, hi, rtol=0.0):
 
 def feasible(margins: dict) -> np.ndarray:
     """True where no checkable limit fails (NaN margins are not checkable)."""
-    ok = None
+    shape = np.shape(margins[LIMIT_NAMES[0]])
+    bad = np.zeros(shape, dtype=bool)
+    tmp = np.empty(shape, dtype=bool)
     for name in LIMIT_NAMES:
-        mg = margins[name]
-        bad = mg < 0.0
-        ok = ~bad if ok is None else ok & ~bad
-    return ok
+        bad |= np.less(margins[name], 0.0, out=tmp)
+    return np.logical_not(bad, out=bad)
 
 
 def first_failure(margins: dict) -> np.ndarray:
     """Index into :data:`LIMITS` of the first failing limit, -1 when feasible."""
     shape = np.shape(margins[LIMIT_NAMES[0]])
     out = np.full(shape, -1, dtype=np.int16)
+    tmp = np.empty(shape, dtype=bool)
     for k in range(len(LIMIT_NAMES) - 1, -1, -1):
-        out = np.where(margins[LIMIT_NAMES[k]] < 0.0, k, out)
+        np.copyto(out, k, where=np.less(margins[LIMIT_NAMES[k]], 0.0, out=tmp))
     return out
 
 

@@ -25,6 +25,9 @@ pair (its best ESC and battery) and at most ``per_motor`` = 2 per motor model.
 
 from __future__ import annotations
 
+import contextlib
+import copy
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -145,6 +148,40 @@ def _dominated_by(front, v):
     return out
 
 
+class _Buffers:
+    """Output arrays of :func:`evaluate` reused from call to call (the search keeps only
+    masked copies of each result, so the next call may overwrite it)."""
+
+    def __init__(self):
+        self.out = None
+
+    def evaluate(self, parts, req, im, ip, ie, ib, **kw):
+        met = evaluate(parts, req, im, ip, ie, ib, out=self.out, **kw)
+        if np.ndim(met["gtow"]) == 1 and (self.out is None or self.out["gtow"].size < met["gtow"].size):
+            self.out = met  # a fresh allocation: keep it for the next calls
+        return met
+
+
+_BUFFERS = threading.local()
+
+
+def _buffers() -> _Buffers:
+    """The running search's output buffers (a throw-away one outside a search)."""
+    b = getattr(_BUFFERS, "b", None)
+    return _Buffers() if b is None else b
+
+
+@contextlib.contextmanager
+def _reusing_outputs():
+    """Within one search, evaluations reuse their output arrays; released at the end."""
+    outer = getattr(_BUFFERS, "b", None)
+    _BUFFERS.b = _Buffers()
+    try:
+        yield
+    finally:
+        _BUFFERS.b = outer
+
+
 class _Accumulator:
     """Feasible builds found so far (index arrays + metrics), merged chunk by chunk."""
 
@@ -244,7 +281,7 @@ def prune_pairs(parts: Parts, req: Requirements):
 
 def _level3(parts, req, im, ip, ib, virt):
     esc = _virtual(parts, *virt, ib)
-    met = evaluate(parts, req, im, ip, np.zeros_like(im), ib, esc_override=esc)
+    met = _buffers().evaluate(parts, req, im, ip, np.zeros_like(im), ib, esc_override=esc)
     bad = np.full(im.size, -1, dtype=np.int16)
     reasons = LEVEL3_REASONS
     if any(seg.full_throttle for seg in req.mission_segments()):
@@ -298,7 +335,7 @@ class _Expander:
         parts, req = self.parts, self.req
         rows, be = np.nonzero(self.compat[cb])  # row-major: the ESCs of each group, in order
         bm, bp, bb = cm[rows], cp_[rows], cb[rows]
-        met = evaluate(parts, req, bm, bp, be, bb)
+        met = _buffers().evaluate(parts, req, bm, bp, be, bb)
         self.evaluated += bm.size
         fail = first_failure(met["margins"])
         for k in np.unique(fail[fail >= 0]):
@@ -346,18 +383,27 @@ class _PairBounds:
             t = _full_throttle(parts, req, rm, rp, vv, zero, zero)[2] if rm.size else zero
         self.tmax = t.reshape(n_pairs, n_s)
         s = self.s_values[None, :]
-        self.motor_ok = ~(s < mot["min_cells"][:, None]) & ~(s > mot["max_cells"][:, None]) & ~(s * req.cell_max_voltage > mot["max_voltage"][:, None])
+        motor_ok = ~(s < mot["min_cells"][:, None]) & ~(s > mot["max_cells"][:, None]) & ~(s * req.cell_max_voltage > mot["max_voltage"][:, None])
+        self.cells_ok = motor_ok[im]  # (pair, cell count)
         self.pair_mass = req.rotor_count * (mot["mass"][im] + parts.prop["mass"][ip])
         self.group_mass = bat["mass"] + req.rotor_count * virt_mass
-        self.req, self.im = req, im
+        self.req = req
+
+    def permuted(self, order):
+        """The same bounds with the pairs in ``order`` (so that runs of consecutive
+        positions read consecutive memory: the filter is bound by its gathers)."""
+        new = copy.copy(self)
+        new.tmax, new.cells_ok, new.pair_mass = self.tmax[order], self.cells_ok[order], self.pair_mass[order]
+        return new
 
     def filter(self, j, gb, n_ok, rejected):
         """Mask of the groups (pair position j, configuration gb) that survive."""
         req = self.req
-        si = self.s_idx[gb]
-        cells = self.motor_ok[self.im[j], si]
-        m_lb = (req.fixed_mass + self.pair_mass[j] + self.group_mass[gb]) / req.closure_divisor
-        tw = req.rotor_count * self.tmax[j, si] / (m_lb * G)
+        flat = j * self.s_values.size
+        flat += self.s_idx[gb]
+        cells = self.cells_ok.ravel().take(flat)
+        m_lb = (req.fixed_mass + self.pair_mass.take(j) + self.group_mass.take(gb)) / req.closure_divisor
+        tw = req.rotor_count * self.tmax.ravel().take(flat) / (m_lb * G)
         weak = cells & (tw < req.load_factor)
         rejected["cells_motor"] += int(n_ok[gb[~cells]].sum())
         rejected["thrust_to_weight"] += int(n_ok[gb[weak]].sum())
@@ -406,6 +452,11 @@ def prune_batteries(parts: Parts, req: Requirements, im, ip, virt_mass, n_ok):
 
 def search(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, per_pair=1, exhaustive=False, progress=None, keep_cloud=True):
     """Exact top-N builds for ``objective`` (see module doc); ``exhaustive`` = brute force."""
+    with _reusing_outputs():
+        return _search(parts, req, objective=objective, top=top, per_motor=per_motor, per_pair=per_pair, exhaustive=exhaustive, progress=progress, keep_cloud=keep_cloud)
+
+
+def _search(parts, req, *, objective, top, per_motor, per_pair, exhaustive, progress, keep_cloud):
     if objective not in OBJECTIVES:
         raise RecommendError(f"unknown objective {objective!r}; choose one of {', '.join(OBJECTIVES)}")
     if exhaustive:
@@ -466,6 +517,7 @@ def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress
     pm = n * (parts.motor["mass"][im] + parts.prop["mass"][ip])
     order = np.argsort(pm, kind="stable")  # positions into the pair arrays, by pair mass
     pm = pm[order]
+    sorted_bounds = bounds.permuted(order)
     bm = parts.battery["mass"][live_b] + n * virt[0][live_b]
     done = np.zeros(live_b.size, dtype=np.int64)
     per_group = n_ok[live_b]
@@ -497,10 +549,10 @@ def _mass_windows(parts, req, im, ip, live_b, virt, n_ok, rejected, ex, progress
         new = cnt - done
         cb_idx = np.repeat(np.arange(live_b.size), new)
         offs = np.arange(cb_idx.size) - np.repeat(np.cumsum(new) - new, new) + done[cb_idx]
-        j = order[offs]
         gb = live_b[cb_idx]
-        keep = bounds.filter(j, gb, n_ok, rejected)
-        gm, gp, gb = im[j[keep]], ip[j[keep]], gb[keep]
+        keep = sorted_bounds.filter(offs, gb, n_ok, rejected)
+        j = order[offs[keep]]
+        gm, gp, gb = im[j], ip[j], gb[keep]
         if gm.size:
             g = _level3_groups(parts, req, gm, gp, gb, virt, n_ok, rejected, "mass")
             ex.run(*g[:4])
@@ -530,6 +582,11 @@ def _finish(parts, acc, objective, top, per_motor, per_pair, total, rejected, no
 
 def brute_force(parts: Parts, req: Requirements, *, objective="mass", top=10, per_motor=2, per_pair=1, progress=None, keep_cloud=False):
     """Every combination evaluated, no pruning: the reference the search is tested against."""
+    with _reusing_outputs():
+        return _brute_force(parts, req, objective=objective, top=top, per_motor=per_motor, per_pair=per_pair, progress=progress, keep_cloud=keep_cloud)
+
+
+def _brute_force(parts, req, *, objective, top, per_motor, per_pair, progress, keep_cloud):
     n_m, n_p, n_e, n_b = parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size
     total = n_m * n_p * n_e * n_b
     rejected = {n: 0 for n in LIMIT_NAMES}
@@ -541,7 +598,7 @@ def brute_force(parts: Parts, req: Requirements, *, objective="mass", top=10, pe
     for start in range(0, total, CHUNK):
         flat = np.arange(start, min(total, start + CHUNK), dtype=np.int64)
         im, ip, ib, ie = np.unravel_index(flat, (n_m, n_p, n_b, n_e))
-        met = evaluate(parts, req, im, ip, ie, ib)
+        met = _buffers().evaluate(parts, req, im, ip, ie, ib)
         fail = first_failure(met["margins"])
         for k in np.unique(fail[fail >= 0]):
             rejected[LIMIT_NAMES[k]] += int((fail == k).sum())

@@ -94,3 +94,31 @@ def test_margins_mark_failures_consistently(small):
     assert np.array_equal(ok, first < 0)
     # T/W margin is exactly the reported thrust-to-weight against the load factor.
     assert_allclose(met["margins"]["thrust_to_weight"], met["thrust_to_weight"] / req.load_factor - 1)
+
+
+def test_reused_outputs_and_cached_part_arrays_give_the_same_results(small):
+    """evaluate(out=...) overwrites an earlier result; the per-part cache is keyed by requirements."""
+    parts, req, _ = small
+    im, ip, ie, ib = _all_builds(parts, 3000, seed=5)
+    fresh = E.evaluate(parts, req, im, ip, ie, ib)
+    buf = E.evaluate(parts, req, im[::-1], ip[::-1], ie[::-1], ib[::-1])
+    again = E.evaluate(parts, req, im, ip, ie, ib, out=buf)
+    assert np.shares_memory(again["gtow"], buf["gtow"])
+    for name in E.OUTPUTS:
+        np.testing.assert_array_equal(again[name], fresh[name])
+    for name in E.LIMIT_NAMES:
+        np.testing.assert_array_equal(again["margins"][name], fresh["margins"][name])
+    short = E.evaluate(parts, req, im[-100:], ip[-100:], ie[-100:], ib[-100:], out=buf)  # a prefix of the buffers
+    assert short["gtow"].size == 100 and np.shares_memory(short["gtow"], buf["gtow"])
+    for name in E.OUTPUTS:
+        np.testing.assert_array_equal(short[name], fresh[name][-100:])
+    for name in E.LIMIT_NAMES:
+        np.testing.assert_array_equal(short["margins"][name], fresh["margins"][name][-100:])
+    # Other requirements on the same Parts: same numbers as on a fresh copy of the parts.
+    other = E.Requirements(**{**req.__dict__, "no_load_exponent": 1.0, "max_diameter": 0.5})
+    fresh_parts = E.Parts(**{k: getattr(parts, k) for k in ("motor", "prop", "esc", "battery", "table", "assumptions")})
+    a = E.evaluate(parts, other, im, ip, ie, ib)
+    b = E.evaluate(fresh_parts, other, im, ip, ie, ib)
+    np.testing.assert_array_equal(a["max_current"], b["max_current"])
+    np.testing.assert_array_equal(a["margins"]["prop_frame"], b["margins"]["prop_frame"])
+    assert not np.array_equal(a["max_current"], fresh["max_current"])

@@ -54,16 +54,19 @@ def summary(validation, props):
 
 
 def test_ct_median_error_within_issue_target(summary):
-    assert summary["ct_median_abs"] <= 10.0, summary  # issue target: median |CT error| <= 10 % (now 8.9 %)
+    assert summary["ct_median_abs"] <= 10.0, summary  # issue target: median |CT error| <= 10 % (now 9.0 %)
 
 
 def test_cp_median_error_regression_guard(summary):
-    # Measured 10.8 % with the calibrated constants: 0.8 points above the issue's target
-    # (next test). This bound only catches regressions of the model or the solver.
+    # Measured 10.96 % with the calibrated constants and the solver's root choice on
+    # stalled elements with several roots (10.8 % with the former full-range bracket:
+    # the choice alone moves the median by up to ~0.5 points; sizing/bemt.py module doc),
+    # 1 point above the issue's target (next test). This bound only catches regressions
+    # of the model or the solver.
     assert summary["cp_median_abs"] <= 11.0, summary
 
 
-@pytest.mark.xfail(strict=True, reason="median |CP error| is 10.8 %, above the issue's 10 % target; "
+@pytest.mark.xfail(strict=True, reason="median |CP error| is 11.0 %, above the issue's 10 % target; "
                    "family-specific sections (apcsf, mit, da4052) are beyond a global airfoil model")
 def test_cp_median_error_within_issue_target(summary):
     assert summary["cp_median_abs"] <= 10.0, summary  # issue target: median |CP error| <= 10 %

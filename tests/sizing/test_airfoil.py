@@ -90,3 +90,55 @@ def test_airfoil_by_name():
     assert airfoil_by_name("calibrated") is CALIBRATED
     with pytest.raises(RotorbaseError, match="linear, calibrated"):
         airfoil_by_name("naca0012")
+
+
+@pytest.mark.parametrize("foil", [CALIBRATED, LowReynoldsAirfoil(drag_stall_ratio=1.0, rotational_augmentation=2.0)])
+def test_low_re_scalar_path_equals_array_path(foil):
+    # One section at a time goes through plain floats (math module), arrays through the
+    # in-place numpy code (tan-based sin/cos): the same formula, so they agree to a few
+    # ulps of the O(1) coefficients over the whole circle, all Re and Mach.
+    rng = np.random.default_rng(3)
+    alpha = rng.uniform(-np.pi, np.pi, 300)
+    re = np.exp(rng.uniform(np.log(5e2), np.log(1e7), 300))
+    mach = rng.uniform(0.0, 0.9, 300)
+    cr = rng.uniform(0.0, 1.0, 300)
+    cl, cd = foil(alpha, re, mach, chord_ratio=cr)
+    one = np.array([foil(a, r, m, chord_ratio=c) for a, r, m, c in zip(alpha, re, mach, cr)])
+    assert_allclose(one[:, 0], cl, rtol=0, atol=1e-13)
+    assert_allclose(one[:, 1], cd, rtol=0, atol=1e-13)
+    assert np.shape(foil(0.1, 5e4, 0.1)[0]) == ()
+
+
+def test_rotational_augmentation_restores_stalled_lift_only():
+    base = LowReynoldsAirfoil(stall_width=np.deg2rad(0.5))
+    aug = LowReynoldsAirfoil(stall_width=np.deg2rad(0.5), rotational_augmentation=3.0)
+    assert aug.needs_chord_ratio and not base.needs_chord_ratio
+    re = 1e5
+    attached = base.alpha0 + 0.5 * base.cl_max / base.lift_slope  # half-way to stall
+    stalled = base.alpha0 + base.cl_max / base.lift_slope + np.deg2rad(8.0)
+    # attached flow: nothing lost to stall, nothing restored (exact up to the tanh tail)
+    assert_allclose(aug(attached, re, 0.0, chord_ratio=0.5), base(attached, re, 0.0), rtol=1e-9)
+    # c/r = 0 (or no chord ratio given): no effect
+    assert_allclose(aug(stalled, re, 0.0, chord_ratio=0.0), base(stalled, re, 0.0), rtol=1e-15)
+    assert_allclose(aug(stalled, re, 0.0), base(stalled, re, 0.0), rtol=1e-15)
+    # stall: Snel's 3 (c/r)^2 of the lost lift (a x - cl) comes back; drag unchanged
+    cl0, cd0 = base(stalled, re, 0.0)
+    cl1, cd1 = aug(stalled, re, 0.0, chord_ratio=0.3)
+    lost = min(base.lift_slope * (stalled - base.alpha0) - cl0, base.cl_max)
+    assert_allclose(cl1, cl0 + 3.0 * 0.09 * lost, rtol=1e-12)
+    assert cd1 == cd0
+
+
+def test_low_re_broadcasts_like_numpy():
+    # (5, 1) angles against 3 Reynolds numbers and a scalar Mach: a (5, 3) table equal to
+    # the one-section values (the in-place array code must not depend on which input
+    # carries the shape).
+    alpha = np.linspace(-0.5, 1.5, 5)[:, None]
+    re = np.array([2e4, 1e5, 6e5])
+    cl, cd = CALIBRATED(alpha, re, 0.3)
+    assert cl.shape == cd.shape == (5, 3)
+    one = np.array([[CALIBRATED(a, r, 0.3) for r in re] for a in alpha[:, 0]])
+    assert_allclose(cl, one[..., 0], rtol=0, atol=1e-13)
+    assert_allclose(cd, one[..., 1], rtol=0, atol=1e-13)
+    cl_s, _ = CALIBRATED(0.2, re, np.array([0.1, 0.2, 0.3]))
+    assert cl_s.shape == (3,)

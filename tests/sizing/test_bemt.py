@@ -203,3 +203,63 @@ def test_chandrupatla_matches_known_roots():
     f = lambda x, idx: x**3 - np.array([2.0, 5.0, -4.0])[idx]  # noqa: E731
     x, _ = bemt.chandrupatla(f, a, b, f(a, np.arange(3)), f(b, np.arange(3)), xtol=1e-13)
     assert_allclose(x, np.cbrt([2.0, 5.0, -4.0]), rtol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def bench(repo):
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("bench_bemt", repo / "benchmarks" / "bench_bemt.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_batched_solver_matches_scalar_brentq_baseline(bench):
+    # The benchmark's baseline (Python loop over elements, scipy brentq, the same bracket
+    # sequence) on random generic rotors, stalled sections included: the same root on
+    # every element, so thrust and torque agree to the root tolerances (xtol 1e-10 rad
+    # on phi -> ~1e-9 relative on the loads; 1e-7 leaves margin for the trapezoid sums).
+    D, P, B, rpm = bench.make_points(12, seed=5)
+    rotor = bemt.generic_rotor(D, P, B, n_elements=20, airfoil=calibrated_airfoil())
+    omega = rpm * RPM
+    perf = bemt.solve(rotor, omega)
+    base = np.array([bench.scalar_baseline(rotor, i, float(omega[i])) for i in range(D.size)])
+    assert_allclose(base[:, 0], perf.thrust, rtol=1e-7)
+    assert_allclose(base[:, 1], perf.torque, rtol=1e-7)
+
+
+def test_roots_are_roots_and_bracket_estimate_is_close():
+    # Every returned inflow angle zeroes the residual (to the slope times xtol), and the
+    # small-angle estimate that seeds the first bracket is within its half-width on most
+    # elements of an ordinary propeller (otherwise the fast path would be useless).
+    rotor = bemt.generic_rotor(np.array([5.0, 10.0, 20.0]) * INCH, np.array([3.0, 4.7, 10.0]) * INCH, 2,
+                               airfoil=calibrated_airfoil())
+    om = np.array([9000.0, 5000.0, 2500.0]) * RPM
+    perf = bemt.solve(rotor, om, sections=True)
+    flat = bemt._flatten(rotor, (3,), om, np.zeros(3), np.full(3, 1.225), np.full(3, 1.81e-5), np.full(3, 340.3))
+    el = bemt._Elements(flat, slice(0, 3), rotor.radial_stations, True, True, True)
+    phi = perf.sections["inflow_angle"].ravel()
+    f = el.residual(phi, rotor.airfoil)
+    assert np.max(np.abs(f)) < 1e-8  # |df/dphi| < 10 here, xtol 1e-10 rad
+    est = bemt._inflow_estimate(el, rotor.airfoil)
+    inside = np.abs(est - phi) < bemt._EST_ABS + bemt._EST_REL * np.abs(est)
+    assert inside.mean() > 0.8
+
+
+def test_rotational_augmentation_reaches_the_airfoil():
+    # The BEMT passes c/r to a section model that asks for it: with Snel's stall delay a
+    # static propeller with stalled inboard sections gives more thrust, and a model with
+    # the coefficient at 0 gives exactly the plain result.
+    from dataclasses import replace
+
+    foil = calibrated_airfoil()
+    rotor = bemt.generic_rotor(10 * INCH, 7.0 * INCH, 2, airfoil=foil)
+    aug = bemt.generic_rotor(10 * INCH, 7.0 * INCH, 2, airfoil=replace(foil, rotational_augmentation=3.0))
+    t0 = bemt.solve(rotor, 3000 * RPM).thrust
+    t1 = bemt.solve(aug, 3000 * RPM).thrust
+    assert t1 > t0
+    off = bemt.generic_rotor(10 * INCH, 7.0 * INCH, 2, airfoil=replace(foil, rotational_augmentation=0.0))
+    assert bemt.solve(off, 3000 * RPM).thrust == t0
