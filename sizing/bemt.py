@@ -411,12 +411,20 @@ def rotor_from_geometry(r_over_R, c_over_R, beta, diameter, blade_count=2, *, hu
 # --------------------------------------------------------------------------- root solver
 
 
-def chandrupatla(fun, a, b, fa, fb, *, xtol=1e-10, rtol=4 * np.finfo(float).eps, max_iter=100, what="root"):
+def chandrupatla(fun, a, b, fa, fb, *, state=None, xtol=1e-10, rtol=4 * np.finfo(float).eps, max_iter=100,
+                 what="root"):
     """Vectorised bracketed root of ``fun`` on each element of the brackets [a, b].
 
-    ``fun(x, idx)`` returns the residual at ``x`` for the elements ``idx`` (indices into
-    the original arrays), so converged elements drop out of later evaluations.
-    ``fa``, ``fb`` are the residuals at the ends; they must differ in sign (or be zero).
+    ``fun(x, state)`` returns the residual at ``x`` for the unconverged elements that
+    ``state`` describes. By default ``state`` is the array of their indices into the
+    original arrays; any object with a ``take(keep)`` method (returning the state of a
+    subset) may be passed instead, so that per-element constants travel with the
+    unconverged set (the BEM core does this). ``fa``, ``fb`` are the residuals at the
+    ends; they must differ in sign (or be zero).
+
+    The unconverged set is compacted only when it has shrunk by a third: converged
+    elements in between keep bisecting their final bracket, and their result is not
+    touched, which saves the gathers of an every-iteration compaction.
 
     Returns
     -------
@@ -436,15 +444,21 @@ def chandrupatla(fun, a, b, fa, fb, *, xtol=1e-10, rtol=4 * np.finfo(float).eps,
     n = a.size
     x_out = np.where(fa == 0, a, b)
     idx = np.flatnonzero((fa != 0) & (fb != 0))
+    if state is None:
+        q = idx
+    else:
+        q = state.take(idx) if idx.size < n else state
     a, b, fa, fb = a[idx], b[idx], fa[idx], fb[idx]
     c, fc = a.copy(), fa.copy()
     t = np.full(idx.size, 0.5)
+    alive = np.ones(idx.size, dtype=bool)
+    n_alive = idx.size
     it = 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        while idx.size and it < max_iter:
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        while n_alive and it < max_iter:
             it += 1
             xt = a + t * (b - a)
-            ft = fun(xt, idx)
+            ft = fun(xt, q)
             same = np.sign(ft) == np.sign(fa)
             c = np.where(same, a, b)
             fc = np.where(same, fa, fb)
@@ -456,21 +470,42 @@ def chandrupatla(fun, a, b, fa, fb, *, xtol=1e-10, rtol=4 * np.finfo(float).eps,
             fm = np.where(use_a, fa, fb)
             tol = 2 * rtol * np.abs(xm) + xtol
             tl = tol / np.abs(b - c)
-            done = (tl > 0.5) | (fm == 0) | ~np.isfinite(tl)
-            x_out[idx[done]] = xm[done]
-            keep = ~done
-            idx, a, b, c, fa, fb, fc, tl = (v[keep] for v in (idx, a, b, c, fa, fb, fc, tl))
+            done = alive & ((tl > 0.5) | (fm == 0) | ~np.isfinite(tl))
+            if done.any():
+                x_out[idx[done]] = xm[done]
+                alive &= ~done
+                n_alive = int(np.count_nonzero(alive))
+                if n_alive == 0:
+                    break
+                if n_alive < _COMPACT * alive.size:
+                    keep = np.flatnonzero(alive)
+                    idx, a, b, c, fa, fb, fc, tl = (v[keep] for v in (idx, a, b, c, fa, fb, fc, tl))
+                    q = q.take(keep)
+                    alive = np.ones(keep.size, dtype=bool)
+            # Inverse quadratic step where valid (Chandrupatla's test), else bisection;
+            # t_q = fa fc / ((fb - fa)(fb - fc)) + (c - a)/(b - a) fa fb / ((fc - fa)(fc - fb)).
+            ba = b - a
+            d_bc = fb - fc
             xi = (a - b) / (c - b)
             ph = (fa - fb) / (fc - fb)
             quad = (ph * ph < xi) & ((1 - ph) ** 2 < 1 - xi)
-            t_q = fa / (fb - fa) * fc / (fb - fc) + (c - a) / (b - a) * fa / (fc - fa) * fb / (fc - fb)
-            t = np.clip(np.where(quad, t_q, 0.5), tl, 1 - tl)
-    if idx.size:
+            t_q = fc / (fb - fa)
+            t_q -= (c - a) / ba * fb / (fc - fa)
+            t_q *= fa / d_bc
+            t = np.where(quad, t_q, 0.5)
+            np.clip(t, tl, 1 - tl, out=t)
+            if n_alive < alive.size:  # converged ones: bisect their (valid, finite) bracket
+                t[~alive] = 0.5
+    if n_alive:
         raise ConvergenceError(
-            f"{what}: the bracketed solve did not converge in {max_iter} iterations at {idx.size} of {n} "
-            f"elements (first indices {idx[:10].tolist()}); raise max_iter or check the inputs"
+            f"{what}: the bracketed solve did not converge in {max_iter} iterations at {n_alive} of {n} "
+            f"elements (first indices {idx[alive][:10].tolist()}); raise max_iter or check the inputs"
         )
     return x_out, it
+
+
+#: Compact the unconverged set once it is below this share of its last size.
+_COMPACT = 0.67
 
 
 # --------------------------------------------------------------------------- BEM core
@@ -601,8 +636,6 @@ class _Elements:
 # of Reynolds numbers (log-spaced), interpolated per element.
 _LIN_LOG_RE = np.linspace(np.log(1e3), np.log(1e8), 21)
 _LIN_ALPHA = (-0.02, 0.06)
-# The root loop compacts its unconverged set when it has shrunk below this fraction.
-_COMPACT = 0.67
 # Half-width of the first bracket around the estimate: absolute + relative. [rad]
 _EST_ABS, _EST_REL = 0.02, 0.1
 
@@ -686,7 +719,8 @@ def _solve_chunk(el: _Elements, airfoil, xtol, max_iter, first_point=0, stations
         rfa = np.where(high_part, feb, rfa)
         a[rest], b[rest], fa[rest], fb[rest] = ra, rb, rfa, rfb
 
-    phi, iters = _bem_root(el, airfoil, a, b, fa, fb, xtol=xtol, max_iter=max_iter)
+    phi, iters = chandrupatla(lambda x, q: q.residual(x, airfoil), a, b, fa, fb, state=el, xtol=xtol,
+                              max_iter=max_iter, what="BEM inflow angle")
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         _, q = el.residual(phi, airfoil, full=True)
     # Tangential speed with swirl: 1 - a' = 4 F |s| cos / (4 F |s| cos + sigma' ct).
@@ -701,74 +735,6 @@ def _solve_chunk(el: _Elements, airfoil, xtol, max_iter, first_point=0, stations
     vt = el.omega_r * factor
     w2 = (vt / q["c"]) ** 2
     return phi, iters, q, w2
-
-
-def _bem_root(el: _Elements, airfoil, a, b, fa, fb, *, xtol, max_iter, rtol=4 * np.finfo(float).eps):
-    """Chandrupatla's iteration (as :func:`chandrupatla`) specialised to the BEM residual.
-
-    The same steps and stopping test; the set of unconverged elements and their
-    constants is compacted only when it has shrunk by a third (converged elements in
-    between keep bisecting their final bracket, and their result is not touched), which
-    saves the gathers of an every-iteration compaction.
-    """
-    n = a.size
-    x_out = np.where(fa == 0, a, b)
-    idx = np.flatnonzero((fa != 0) & (fb != 0))
-    q = el.take(idx) if idx.size < n else el
-    a, b, fa, fb = a[idx], b[idx], fa[idx], fb[idx]
-    c, fc = a.copy(), fa.copy()
-    t = np.full(idx.size, 0.5)
-    alive = np.ones(idx.size, dtype=bool)
-    n_alive = idx.size
-    it = 0
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        while n_alive and it < max_iter:
-            it += 1
-            xt = a + t * (b - a)
-            ft = q.residual(xt, airfoil)
-            same = np.sign(ft) == np.sign(fa)
-            c = np.where(same, a, b)
-            fc = np.where(same, fa, fb)
-            b = np.where(same, b, a)
-            fb = np.where(same, fb, fa)
-            a, fa = xt, ft
-            use_a = np.abs(fa) < np.abs(fb)
-            xm = np.where(use_a, a, b)
-            fm = np.where(use_a, fa, fb)
-            tol = 2 * rtol * np.abs(xm) + xtol
-            tl = tol / np.abs(b - c)
-            done = alive & ((tl > 0.5) | (fm == 0) | ~np.isfinite(tl))
-            if done.any():
-                x_out[idx[done]] = xm[done]
-                alive &= ~done
-                n_alive = int(np.count_nonzero(alive))
-                if n_alive == 0:
-                    break
-                if n_alive < _COMPACT * alive.size:
-                    keep = np.flatnonzero(alive)
-                    idx, a, b, c, fa, fb, fc, tl = (v[keep] for v in (idx, a, b, c, fa, fb, fc, tl))
-                    q = q.take(keep)
-                    alive = np.ones(keep.size, dtype=bool)
-            # Inverse quadratic step where valid (Chandrupatla's test), else bisection;
-            # t_q = fa fc / ((fb - fa)(fb - fc)) + (c - a)/(b - a) fa fb / ((fc - fa)(fc - fb)).
-            ba = b - a
-            d_bc = fb - fc
-            xi = (a - b) / (c - b)
-            ph = (fa - fb) / (fc - fb)
-            quad = (ph * ph < xi) & ((1 - ph) ** 2 < 1 - xi)
-            t_q = fc / (fb - fa)
-            t_q -= (c - a) / ba * fb / (fc - fa)
-            t_q *= fa / d_bc
-            t = np.where(quad, t_q, 0.5)
-            np.clip(t, tl, 1 - tl, out=t)
-            if n_alive < alive.size:  # converged ones: bisect their (valid, finite) bracket
-                t[~alive] = 0.5
-    if n_alive:
-        raise ConvergenceError(
-            f"BEM inflow angle: the bracketed solve did not converge in {max_iter} iterations at {n_alive} of {n} "
-            f"elements (first indices {idx[alive][:10].tolist()}); raise max_iter or check the inputs"
-        )
-    return x_out, it
 
 
 def solve(rotor: Rotor, rotational_speed, axial_speed=0.0, *, density=DENSITY, viscosity=VISCOSITY,
