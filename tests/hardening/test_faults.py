@@ -60,7 +60,7 @@ def test_sigkill_mid_ingest_leaves_the_previous_catalog_intact(tmp_path):
         if proc.poll() is None:
             proc.send_signal(signal.SIGKILL)
             kills += 1
-        proc.wait(60)
+        proc.communicate(timeout=60)  # waits, and closes the pipes
         reopened = Catalog.open(cat.root, include_bundled=False)
         now = _state(reopened)
         if proc.returncode == -signal.SIGKILL and len(now) == len(before):
