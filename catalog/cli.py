@@ -139,7 +139,7 @@ def catalog():
 @click.option("--json", "as_json", is_flag=True, help="Print the ingest report as JSON.")
 @click.option("--progress/--no-progress", default=True, help="Progress bar on stderr for ingests over a second.")
 @click.option("--timeout", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
-              help="Run each plugin in a child process and stop it after SECONDS (isolates hanging plugins).")
+              help="Run each plugin in a child process and stop it after SECONDS. Without it, reads run in this process and one still running after 900 s is abandoned.")
 def ingest_command(paths, vendor, plugin_name, catalog_dir, as_json, progress, timeout):
     """Read vendor files (or directories of them) into the catalog.
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+import threading
 import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -175,9 +176,11 @@ def ingest(catalog: Catalog, paths, *, plugin: str | None = None, vendor: str | 
     chunk_rows : int
         Rows validated and written at a time (bounds memory on big files).
     timeout : float, optional
-        Run each plugin ``read`` in a child process and give up on it after this many
+        Run each plugin ``read`` in a child process and stop it after this many
         seconds [s] (a hanging or crashing plugin is then reported for its file and
-        the others go on). Default: read in this process.
+        the others go on). Default: read in this process, in a watched thread that is
+        abandoned after :data:`READ_WATCHDOG` seconds (the file is reported, the other
+        files go on; the thread cannot be stopped and ends with the process).
 
     Returns
     -------
@@ -240,7 +243,10 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
         fr.error = f"cannot read {path}: {exc.strerror or exc}"
         return fr
     try:
-        result = plug.read(path, vendor=vendor) if timeout is None else _read_isolated(plug, path, vendor, timeout)
+        if timeout is None:
+            result = _read_watched(plug, path, vendor, READ_WATCHDOG)
+        else:
+            result = _read_isolated(plug, path, vendor, timeout)
     except Exception as exc:  # a plugin failure is reported for its file, never a traceback
         fr.error = f"plugin {plug.name} {plug.version} could not read {path.name}: {_error_text(exc)}"
         warnings.warn(fr.error, PluginWarning, stacklevel=4)
@@ -328,6 +334,38 @@ def _ingest_one(tx, path: Path, explicit: bool, chosen, vendor, now, chunk_rows,
 
 class PluginTimeout(PluginError, TimeoutError):
     """A plugin's read did not finish within the ingest timeout."""
+
+
+#: Seconds after which an in-process plugin read is abandoned. [s]
+READ_WATCHDOG = 900.0
+
+
+def _read_watched(plug, path: Path, vendor, limit: float) -> ReadResult:
+    """``plug.read`` in a daemon thread, abandoned if still running after ``limit`` s.
+
+    A hanging plugin then fails only its own file. Unlike :func:`_read_isolated` it
+    costs nothing per file, but a thread cannot be killed: an abandoned read goes on in
+    the background until the process ends (use ``timeout`` to stop it for real).
+    """
+    box: dict = {}
+
+    def run():
+        try:
+            box["result"] = plug.read(path, vendor=vendor)
+        except BaseException as exc:  # handed to the caller's thread below
+            box["error"] = exc
+
+    worker = threading.Thread(target=run, name=f"rotorbase-read-{plug.name}", daemon=True)
+    worker.start()
+    worker.join(limit)
+    if worker.is_alive():
+        raise PluginTimeout(
+            f"it did not finish within {limit:g} s and was abandoned; if the file is just big, rerun with "
+            f"--timeout SECONDS (a longer limit, and a slow plugin's process is stopped when it passes)"
+        )
+    if "error" in box:
+        raise box["error"]
+    return box["result"]
 
 
 def _child_read(conn, plug, path, vendor):

@@ -178,6 +178,25 @@ def test_a_hanging_or_dying_plugin_is_stopped_by_the_timeout(tmp_path, misbehavi
     assert len(_state(cat)) == 3 + 10
 
 
+def test_a_hanging_plugin_is_abandoned_by_the_default_watchdog(tmp_path, misbehaving, monkeypatch):
+    """Without --timeout the read runs in this process, in a thread watched by READ_WATCHDOG."""
+    from rotorbase.catalog import ingest as ingest_module
+
+    monkeypatch.setattr(ingest_module, "READ_WATCHDOG", 1.0)
+    cat = fc.seeded_catalog(tmp_path)
+    src = tmp_path / "mixed"
+    fc.write_synthetic_motors(src / "good.csv", 10, seed=5)
+    (src / "x.hang").write_text("whatever")
+    t0 = time.monotonic()
+    with pytest.warns(PluginWarning):
+        report = cat.ingest([src])
+    assert time.monotonic() - t0 < 60  # 1 s for the hang plus the other file, on a loaded machine
+    status = {Path(f.path).name: f for f in report.files}
+    assert status["good.csv"].accepted == 10
+    assert status["x.hang"].status == "failed" and "did not finish within 1 s" in status["x.hang"].error
+    assert len(_state(cat)) == 3 + 10
+
+
 def test_cli_ingest_has_a_timeout_option():
     from click.testing import CliRunner
 
