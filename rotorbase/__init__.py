@@ -7,7 +7,25 @@ recommender), :mod:`rotorbase.datasets` (the bundled catalog). Nothing is read o
 discovered at import.
 """
 
+import importlib as _importlib
 from importlib import metadata as _metadata
+
+# The public API, imported on first use so that ``import rotorbase`` stays cheap.
+_EXPORTS = {
+    "Catalog": "rotorbase.catalog",
+    "load_lawset": "rotorbase.regressions",
+    "Mission": "rotorbase.sizing.mission",
+    "size": "rotorbase.sizing.closure",
+    "size_many": "rotorbase.sizing.closure",
+    "recommend": "rotorbase.sizing.recommend.core",
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        return getattr(_importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'rotorbase' has no attribute {name!r}")
 
 try:
     __version__ = _metadata.version("rotorbase")
