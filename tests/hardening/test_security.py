@@ -92,7 +92,7 @@ def test_hostile_vendor_and_model_names_stay_inside_the_catalog(tmp_path, names_
     box = tmp_path / "box"
     root = box / "catalog"
     box.mkdir()
-    pairs = [[v, m] for v in NASTY_NAMES for m in ("../../m", "/tmp/m", "ok")]
+    pairs = [[v, m] for v in NASTY_NAMES for m in ("../../m", "/etc/m", "ok")]
     src = tmp_path / "hostile.names.json"
     src.write_text(json.dumps(pairs), encoding="utf-8")
     cat = Catalog.open(root, include_bundled=False)
