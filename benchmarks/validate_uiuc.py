@@ -166,7 +166,7 @@ def family_table(err: pd.DataFrame) -> str:
 AIRFOIL_FREE = {
     "lift_slope": 0.5, "alpha0": 0.02, "cl_max": 0.2, "cd_min": 0.005, "drag_bucket": 0.02, "stall_width": 0.03,
     "lift_re_exponent": 0.05, "cl_max_re_exponent": 0.05, "drag_re_exponent": 0.1, "cl_design": 0.2, "cd90": 0.3,
-    "drag_stall_ratio": 0.1,
+    "drag_stall_ratio": 0.1, "cascade_lift": 0.3, "cascade_drag": 1.0,
 }
 
 
@@ -194,7 +194,7 @@ def calibrate_airfoil(props, start: af.LowReynoldsAirfoil, max_iter=600):
     def obj(z):
         a = make(z)
         if (a.lift_slope <= 0 or a.cl_max <= 0.3 or a.cd_min <= 0 or a.drag_bucket < 0 or a.stall_width <= 0.005
-                or a.cd90 < 0.5):
+                or a.cd90 < 0.5 or a.cascade_lift < 0 or a.cascade_drag < 0):
             return 1e3
         ct, cp, _ = predict(props, a)
         return _objective(100 * (ct - ct_m) / ct_m, 100 * (cp - cp_m) / cp_m)

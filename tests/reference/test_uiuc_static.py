@@ -54,23 +54,16 @@ def summary(validation, props):
 
 
 def test_ct_median_error_within_issue_target(summary):
-    assert summary["ct_median_abs"] <= 10.0, summary  # issue target: median |CT error| <= 10 % (now 9.0 %)
+    assert summary["ct_median_abs"] <= 10.0, summary  # issue target: median |CT error| <= 10 % (now 7.5 %)
 
 
-def test_cp_median_error_regression_guard(summary):
-    # Measured 10.96 % with the calibrated constants and the solver's root choice on
-    # stalled elements with several roots (10.8 % with the former full-range bracket:
-    # the choice alone moves the median by up to ~0.5 points; sizing/bemt.py module doc),
-    # 1 point above the issue's target (next test). This bound only catches regressions
-    # of the model or the solver; it allows the ~0.5 point that the root choice alone can
-    # move the median, so a solver change that picks other roots is not a failure.
-    assert summary["cp_median_abs"] <= 11.5, summary
-
-
-@pytest.mark.xfail(strict=True, reason="median |CP error| is 11.0 %, above the issue's 10 % target; "
-                   "family-specific sections (apcsf, mit, da4052) are beyond a global airfoil model")
 def test_cp_median_error_within_issue_target(summary):
-    assert summary["cp_median_abs"] <= 10.0, summary  # issue target: median |CP error| <= 10 %
+    # Issue target: median |CP error| <= 10 % (now 9.7 %; 11.0 % before the chord-over-radius
+    # blockage terms of the section model). The solver's root choice on stalled elements
+    # with several roots moves this median by up to ~0.5 point (sizing/bemt.py module
+    # doc), so a solver change that picks other roots may need the constants re-fitted
+    # (python benchmarks/validate_uiuc.py --calibrate).
+    assert summary["cp_median_abs"] <= 10.0, summary
 
 
 def test_no_bias(summary):
@@ -82,7 +75,7 @@ def test_no_bias(summary):
 def test_generic_rotor_converges_and_calibration_helps(validation, props):
     # The generic rotor knows only D, P and B (what the recommender has for a catalog
     # prop). Eqs (10)-(11) as printed: ~27 % / ~30 % median errors; the global
-    # calibration (median UIUC blade + 2 factors) brings them to 12.5 % / 14.7 %. The
+    # calibration (median UIUC blade + 2 factors) brings them to 13.2 % / 14.0 %. The
     # bounds (14 %, 16 %) guard that gain against regressions.
     from rotorbase.sizing import bemt
     from rotorbase.sizing.airfoil import calibrated_airfoil

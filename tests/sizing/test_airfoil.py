@@ -92,7 +92,8 @@ def test_airfoil_by_name():
         airfoil_by_name("naca0012")
 
 
-@pytest.mark.parametrize("foil", [CALIBRATED, LowReynoldsAirfoil(drag_stall_ratio=1.0, rotational_augmentation=2.0)])
+@pytest.mark.parametrize("foil", [CALIBRATED, LowReynoldsAirfoil(drag_stall_ratio=1.0, rotational_augmentation=2.0),
+                                  LowReynoldsAirfoil(cascade_lift=0.7, cascade_drag=2.0)])
 def test_low_re_scalar_path_equals_array_path(foil):
     # One section at a time goes through plain floats (math module), arrays through the
     # in-place numpy code (tan-based sin/cos): the same formula, so they agree to a few
@@ -142,3 +143,26 @@ def test_low_re_broadcasts_like_numpy():
     assert_allclose(cd, one[..., 1], rtol=0, atol=1e-13)
     cl_s, _ = CALIBRATED(0.2, re, np.array([0.1, 0.2, 0.3]))
     assert cl_s.shape == (3,)
+
+
+def test_cascade_terms_scale_lift_slope_and_profile_drag_with_chord_ratio():
+    base = LowReynoldsAirfoil(stall_width=np.deg2rad(0.5))
+    cas = LowReynoldsAirfoil(stall_width=np.deg2rad(0.5), cascade_lift=0.5, cascade_drag=2.0)
+    assert cas.needs_chord_ratio and LowReynoldsAirfoil(cascade_drag=1.0).needs_chord_ratio
+    re, cr = 1e5, 0.4
+    # well inside the attached range of both (quarter of the stall angle, ~18 stall
+    # widths from either stall): the tanh blend weight is 1 to ~1e-15, so the lift is
+    # the (reduced) slope times x
+    x = 0.25 * base.cl_max / base.lift_slope
+    cl0, _ = base(base.alpha0 + x, re, 0.0)
+    cl1, _ = cas(base.alpha0 + x, re, 0.0, chord_ratio=cr)
+    assert_allclose(cl0, base.lift_slope * x, rtol=1e-12)
+    assert_allclose(cl1, base.lift_slope * x / (1.0 + 0.5 * cr), rtol=1e-12)
+    # at the design lift the drag is the minimum profile drag, raised by 1 + 2 c/r
+    a_design = base.alpha0 + base.cl_design * (1.0 + 0.5 * cr) / base.lift_slope
+    _, cd1 = cas(a_design, re, 0.0, chord_ratio=cr)
+    assert_allclose(cd1, base.cd_min_at(re) * (1.0 + 2.0 * cr), rtol=1e-9)
+    # no chord ratio (or c/r = 0): the plain section
+    alpha = np.linspace(-0.4, 0.8, 13)
+    assert_allclose(cas(alpha, re, 0.0, chord_ratio=0.0), base(alpha, re, 0.0), rtol=1e-15)
+    assert_allclose(cas(alpha, re, 0.0), base(alpha, re, 0.0), rtol=1e-15)

@@ -240,7 +240,8 @@ def test_roots_are_roots_and_bracket_estimate_is_close():
     om = np.array([9000.0, 5000.0, 2500.0]) * RPM
     perf = bemt.solve(rotor, om, sections=True)
     flat = bemt._flatten(rotor, (3,), om, np.zeros(3), np.full(3, 1.225), np.full(3, 1.81e-5), np.full(3, 340.3))
-    el = bemt._Elements(flat, slice(0, 3), rotor.radial_stations, True, True, True)
+    el = bemt._Elements(flat, slice(0, 3), rotor.radial_stations, True, True, True,
+                        pass_chord_ratio=rotor.airfoil.needs_chord_ratio)  # as solve() builds them
     phi = perf.sections["inflow_angle"].ravel()
     f = el.residual(phi, rotor.airfoil)
     assert np.max(np.abs(f)) < 1e-8  # |df/dphi| < 10 here, xtol 1e-10 rad
@@ -256,10 +257,12 @@ def test_rotational_augmentation_reaches_the_airfoil():
     from dataclasses import replace
 
     foil = calibrated_airfoil()
-    rotor = bemt.generic_rotor(10 * INCH, 7.0 * INCH, 2, airfoil=foil)
-    aug = bemt.generic_rotor(10 * INCH, 7.0 * INCH, 2, airfoil=replace(foil, rotational_augmentation=3.0))
+    # 10x12: pitch above diameter, so static sections are stalled (a 10x7 is not, with
+    # the calibrated cl_max ~2 and its sharp stall)
+    rotor = bemt.generic_rotor(10 * INCH, 12.0 * INCH, 2, airfoil=foil)
+    aug = bemt.generic_rotor(10 * INCH, 12.0 * INCH, 2, airfoil=replace(foil, rotational_augmentation=3.0))
     t0 = bemt.solve(rotor, 3000 * RPM).thrust
     t1 = bemt.solve(aug, 3000 * RPM).thrust
     assert t1 > t0
-    off = bemt.generic_rotor(10 * INCH, 7.0 * INCH, 2, airfoil=replace(foil, rotational_augmentation=0.0))
+    off = bemt.generic_rotor(10 * INCH, 12.0 * INCH, 2, airfoil=replace(foil, rotational_augmentation=0.0))
     assert bemt.solve(off, 3000 * RPM).thrust == t0
