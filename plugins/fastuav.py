@@ -77,24 +77,17 @@ _KIND = {"motors": "motor", "escs": "esc", "batteries": "battery", "performance"
 APC_DENSITY = 1.225
 
 
+#: Header signatures, checked in this order (the APC MR list also has the APC columns).
+_SIGNATURES = (
+    ("motors", _MOTOR), ("escs", _ESC), ("batteries", _BATTERY), ("performance", _PERF),
+    ("apc_static", _STATIC), ("apc_mr", _APC_MR), ("apc", _APC),
+)
+
+
 def table_of(header: str) -> str | None:
     """Which FAST-UAV table a header line belongs to (None if none)."""
     cols = {c.strip() for c in header.split(";")}
-    if all(c in cols for c in _MOTOR):
-        return "motors"
-    if all(c in cols for c in _ESC):
-        return "escs"
-    if all(c in cols for c in _BATTERY):
-        return "batteries"
-    if all(c in cols for c in _PERF):
-        return "performance"
-    if all(c in cols for c in _STATIC):
-        return "apc_static"
-    if all(c in cols for c in _APC_MR):
-        return "apc_mr"
-    if all(c in cols for c in _APC):
-        return "apc"
-    return None
+    return next((name for name, needed in _SIGNATURES if all(c in cols for c in needed)), None)
 
 
 class _Table:

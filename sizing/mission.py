@@ -264,14 +264,7 @@ class Mission:
     def from_toml(cls, path) -> "Mission":
         """Read a mission file (see the module docstring)."""
         p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise MissionError(f"cannot read mission file {p}: {exc.strerror or exc}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise MissionError(f"{p}: not valid TOML ({exc}); values with units are quoted, e.g. payload_mass = \"10 kg\"") from None
+        data = read_toml(p, what="mission file")
         mission = cls.from_dict(data, source=str(p), default_name=p.stem)
         laws = Path(mission.laws)
         if laws.suffix.lower() == ".json" and not laws.is_absolute():
@@ -283,6 +276,19 @@ class Mission:
     def from_dict(cls, data: dict, *, source: str = "mission", default_name: str = "mission") -> "Mission":
         """Build a mission from parsed TOML data (nested dicts with unit strings)."""
         return _build(data, source, default_name)
+
+
+def read_toml(path, *, what: str = "mission file") -> dict:
+    """Parse a TOML input file; a missing file or bad TOML is a MissionError naming it."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise MissionError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise MissionError(f"{p}: not valid TOML ({exc}); values with units are quoted, e.g. payload_mass = \"10 kg\"") from None
 
 
 # --------------------------------------------------------------------------- spec

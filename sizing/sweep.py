@@ -37,7 +37,6 @@ import itertools
 import json
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -146,13 +145,10 @@ def _axis(name: str, spec, unit: str, where: str, *, need_steps: bool) -> tuple[
 
 def load_sweep(path) -> Sweep:
     """Read a sweep file; errors name the key, the value and the fix."""
+    from rotorbase.sizing.mission import read_toml
+
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise MissionError(f"cannot read sweep file {p}: {exc.strerror or exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise MissionError(f"{p}: not valid TOML ({exc})") from None
+    data = read_toml(p, what="sweep file")
     unknown = set(data) - {"base", "chunk", "grid", "sample", "recommend", "mission"}
     if unknown:
         raise MissionError(f"{p}: unknown keys {sorted(unknown)}; a sweep has base (or [mission]), chunk, [grid] or [sample], [recommend]")
@@ -160,12 +156,7 @@ def load_sweep(path) -> Sweep:
         raise MissionError(f"{p}: give the base mission either as base = \"FILE.toml\" or as a [mission] table (one of the two)")
     if "base" in data:
         base_path = (p.parent / str(data["base"])).resolve()
-        try:
-            base = tomllib.loads(base_path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise MissionError(f"{p}: base = {data['base']!r}: cannot read {base_path.name}: {exc.strerror or exc}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise MissionError(f"{p}: base mission {base_path.name} is not valid TOML ({exc})") from None
+        base = read_toml(base_path, what=f"base mission (base = {data['base']!r} in {p.name})")
         base_source = str(base_path)
     else:
         base, base_source = dict(data["mission"]), f"{p}[mission]"
