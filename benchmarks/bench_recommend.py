@@ -4,8 +4,9 @@
    random builds (motor, propeller, ESC, battery configuration drawn independently),
    each build getting the mass closure, the hover point at take-off weight (two Newton
    steps on the propeller table, the motor side, the bus under sag, throttle, hover
-   time), the full-throttle point (three refreshes), the mission's segments, all 14
-   margins, the cost, and the feasibility verdict; against a plain Python loop over
+   time), the full-throttle point (three refreshes and an Aitken extrapolation), the
+   mission's segments, all 14 margins, the cost, and the feasibility verdict (the first
+   failing limit, computed by the kernel); against a plain Python loop over
    the same builds doing the same arithmetic with the math module (checked to agree
    with evaluate() to 1e-9 before timing). Two vectorised rates: reusing the output
    arrays of the previous chunk (evaluate(..., out=...), as the search does) and with
@@ -91,16 +92,24 @@ def _loop_one(parts, req, im, ip, ie, ib):
     thr = (vm + cur * re) / (v_oc - r_b * i_bat)
     usable = ba["capacity"][ib] * req.usable_fraction
     t_hover = usable / i_bat if ok_h else 0.0
-    # full throttle
+    # full throttle (the iterates are w1, w2, w3 after the first, second, third refresh)
     r_tot = rm + re + n * r_b
     b = 1 / kv
     c_fixed = r_b * aux / max(v_oc, 1e-9) - v_oc
     wf = 0.8 * kv * v_oc
+    iterates = []
     for _ in range(3):
         w_prev = wf
         ct, cp, sct, scp = lookup(math.log(wf) if wf > 0 else -math.inf)
         a, c = kq0 * cp * kv * r_tot, i0(wf) * r_tot + c_fixed
         wf = -2 * c / (b + math.sqrt(max(b * b - 4 * a * c, 0.0))) if c < 0 else 0.0
+        iterates.append(wf)
+    w1, w2, w3 = iterates  # Aitken's delta-squared on the last three iterates, guarded
+    den = (w3 - w2) - (w2 - w1)
+    if den != 0.0:
+        wa = w3 - (w3 - w2) ** 2 / den
+        if wa > 0.0 and abs(wa - w3) <= abs(w3 - w2):
+            wf = wa
     ratio = wf / w_prev if w_prev > 0 else 1.0
     ct, cp = ct * ratio**sct, cp * ratio**scp
     i_f = kq0 * cp * wf * wf * kv + i0(wf)
@@ -145,12 +154,12 @@ def _loop_one(parts, req, im, ip, ie, ib):
 
 
 def _vectorised_pass(parts, req, idx, n_builds, reuse):
-    chunk = 1 << 18
+    chunk = S.CHUNK  # the search's evaluation chunk
     met = None
     t0, c0 = time.perf_counter(), time.process_time()
     for s in range(0, n_builds, chunk):
         met = evaluate(parts, req, *(a[s : s + chunk] for a in idx), out=met if reuse else None)
-        feasible(met["margins"])
+        _ = met["first_failure"] < 0  # the feasibility verdict (computed by the kernel)
     return time.perf_counter() - t0, time.process_time() - c0
 
 
@@ -172,7 +181,7 @@ def bench_evaluate(parts, req, n_builds, n_loop, repeats=3):
     np.testing.assert_allclose([r[0] for r in ref], met["gtow"], rtol=1e-12)
     np.testing.assert_allclose([r[1] for r in ref], met["hover_time"], rtol=1e-9)
     np.testing.assert_allclose([r[2] for r in ref], np.stack([met["margins"][n] for n in LIMIT_NAMES], axis=1), rtol=1e-9, atol=1e-9)
-    assert [r[3] for r in ref] == feasible(met["margins"]).tolist()
+    assert [r[3] for r in ref] == feasible(met["margins"]).tolist() == (met["first_failure"] < 0).tolist()
     np.testing.assert_allclose([r[4] for r in ref], met["cost"], rtol=1e-12)
     print(f"plain loop and evaluate() agree on {k:,} builds (GTOW, hover time, all {len(LIMIT_NAMES)} margins to 1e-9; verdicts, costs)")
     runs = {"reuse": [], "fresh": [], "loop": []}
@@ -214,7 +223,7 @@ def bench_search(sizes, sample):
     c0 = time.process_time()
     for s in range(0, sample, S.CHUNK):
         met = evaluate(parts, req, im[s : s + S.CHUNK], ip[s : s + S.CHUNK], ie[s : s + S.CHUNK], ib[s : s + S.CHUNK])
-        S.first_failure(met["margins"])
+        _ = met["first_failure"] < 0
     t_sample = time.process_time() - c0
     t_brute = t_sample * total / sample
     print(f"brute force: {sample:,} random combinations in {t_sample:.2f} s CPU, scaled to the whole space: {t_brute:,.0f} s "

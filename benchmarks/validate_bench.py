@@ -13,12 +13,21 @@ generic model from diameter, pitch and blade count) and the supply current (Drel
 model: I_motor = Q Kv + I0, V_motor = omega / Kv + I_motor Rm, supply current =
 I_motor V_motor / V_supply). Motor Kv, Rm and I0 come from the source's own table where
 it gives them (Toombs motorlist.xlsx), else from the stated fallback laws of
-rotorbase.sizing.recommend.parts. Nothing is tuned per test. Run:
+rotorbase.sizing.recommend.parts. Nothing is tuned per test or per source: the only
+constants fitted on these tables are the two carbon-class factors of
+CLASS_CALIBRATION, judged leave-one-source-out (fit on the other sources, predict the
+held-out one). Run:
 
     python benchmarks/validate_bench.py                   # Markdown tables per source
-    python benchmarks/validate_bench.py --prop-model bemt # the BEMT path instead
+    python benchmarks/validate_bench.py --calibrate       # refit CLASS_CALIBRATION, cross-validate,
+                                                          # and print the README table
+    python benchmarks/validate_bench.py --prop-model bemt # the BEMT path instead (nothing fitted here)
     python benchmarks/validate_bench.py --fit-generic     # refit the generic prop model (UIUC)
     python benchmarks/validate_bench.py --fit-fallbacks   # refit the motor/cell fallback laws
+
+Known defects of the tables handled by the loaders: the U12II-KV120 740 g typo (data
+README), the Hex (coaxial) rows of the KDE sheet, and dronebuildcalc's "GEMFAN 3016-3"
+row, whose pitch column repeats the 3018's 1.8 in (the name says 1.6 in).
 """
 
 from __future__ import annotations
@@ -161,6 +170,9 @@ def load_dbc(root: Path) -> pd.DataFrame:
     d = pd.read_csv(root / "dronebuildcalc" / "motordata.csv")
     d = d.dropna(subset=["RPM", "Thrust g", "V", "A", "Data P size", "Data P pitch"])
     d = d[(d["RPM"] > 0) & (d["A"] > 0)]
+    # One size copied across rows: "GEMFAN 3016-3" carries the 3018's pitch (1.8 in);
+    # Gemfan's code 3016 is 3.0 x 1.6 in.
+    d.loc[d["Prop"].astype(str).str.contains(r"\b3016\b", regex=True), "Data P pitch"] = 1.6
     blades = np.where(d["Prop"].astype(str).str.contains(r"-3|X3|3R", regex=True), 3, 2)
     rm, i0 = _fallback_motor(d["Weight g"].to_numpy(float), d["KV"].to_numpy(float))
     thr = d["T"].astype(str).str.rstrip("%").astype(float) / 100
@@ -246,6 +258,22 @@ def cross_validation(points: pd.DataFrame) -> pd.DataFrame:
     return summary(pd.concat(parts))
 
 
+SOURCE_LABELS = {"toombs KD": "KDE manufacturer tables (toombs KD)", "toombs TM": "T-Motor manufacturer tables (toombs TM)",
+                 "mit": "MIT KDE2814XF tests", "ctu": "CTU-MRS tables", "dronebuildcalc": "dronebuildcalc tables", "all": "**all**"}
+
+
+def readme_table(points: pd.DataFrame) -> pd.DataFrame:
+    """Median absolute errors in-sample (shipped calibration) and leave-one-source-out, per source [%]."""
+    ins, cv = summary(predict(points, "generic")), cross_validation(points)
+    t = pd.DataFrame({"points": ins["points"], "thrust, in-sample": ins["thrust MdAE [%]"], "current, in-sample": ins["current MdAE [%]"],
+                      "thrust, leave-one-source-out": cv["thrust MdAE [%]"], "current, leave-one-source-out": cv["current MdAE [%]"]})
+    order = [k for k in SOURCE_LABELS if k in t.index]
+    t = t.loc[order]
+    t.index = [SOURCE_LABELS[k] for k in order]
+    t.index.name = "source"
+    return t
+
+
 def summary(pred: pd.DataFrame) -> pd.DataFrame:
     e_t = (pred["thrust_pred_g"] / pred["thrust_g"] - 1).abs()
     e_i = (pred["current_pred"] / pred["current"] - 1).abs()
@@ -269,22 +297,62 @@ def markdown(df: pd.DataFrame) -> str:
 
 
 # ----------------------------------------------------------------------------- fits
-def fit_generic(root: Path) -> None:
+def generic_fit(root: Path) -> dict:
+    """The generic static model refitted on the measured J = 0 points of UIUC volumes 1-2.
+
+    GENERIC_CT and GENERIC_CP: quadratics in P/D fitted by least squares on the
+    per-propeller median coefficients of the 2-blade propellers; ``pd_range``: their
+    P/D span (GENERIC_PD_RANGE); ``re_exponent``: the median within-propeller slopes
+    d ln C / d ln(n D^2) (GENERIC_RE_EXPONENT); ``re_span``: the 5 %, 50 %, 95 % and
+    100 % points of n D^2 / GENERIC_RE_REFERENCE over the static points (the CT clip
+    of GENERIC_RE_CLIP); ``blade_exponent``: GENERIC_BLADE_EXPONENT from the blades
+    UIUC tested with 2, 3 and 4 blades. ``errors``: (median absolute error, median bias at P/D < 0.4)
+    of each fit, and of the straight line CT0 = a + b P/D it replaced.
+    """
+    from rotorbase.sizing.recommend.propeller import GENERIC_RE_REFERENCE
+
     d = pd.concat([pd.read_csv(root / "uiuc_volumes_csv" / f) for f in ("volume1_exp.csv", "volume2_exp.csv")])
     s = d[d.J == 0].copy()
     s["pd"] = s.P / s.D
     g = s[s.B == 2].groupby("PropName").agg(pd=("pd", "first"), ct=("CT", "median"), cp=("CP", "median"))
-    a = np.c_[np.ones(len(g)), g["pd"]]
+    a = np.c_[np.ones(len(g)), g["pd"], g["pd"] ** 2]
     c_ct = np.linalg.lstsq(a, g["ct"], rcond=None)[0]
-    a2 = np.c_[np.ones(len(g)), g["pd"] ** 2]
-    c_cp = np.linalg.lstsq(a2, g["cp"], rcond=None)[0]
-    print(f"2-blade props: {len(g)}; CT0 = {c_ct[0]:.5f} + {c_ct[1]:.5f} P/D; CP0 = {c_cp[0]:.5f} + {c_cp[1]:.5f} (P/D)^2")
+    c_cp = np.linalg.lstsq(a, g["cp"], rcond=None)[0]
+    c_line = np.linalg.lstsq(a[:, :2], g["ct"], rcond=None)[0]
+    low = (g["pd"] < 0.4).to_numpy()
+    errors = {}
+    for name, fit, col in (("ct", a @ c_ct, "ct"), ("cp", a @ c_cp, "cp"), ("ct_line", a[:, :2] @ c_line, "ct")):
+        r = fit / g[col].to_numpy()
+        errors[name] = (float(np.median(np.abs(r - 1))), float(np.median(r[low] - 1)))
     slopes = []
     for _, gg in s.groupby("PropName"):
         x = np.log(gg.N * (gg.D * u.INCH) ** 2)
         if np.ptp(x) > 0.3:
             slopes.append((np.polyfit(x, np.log(gg.CT), 1)[0], np.polyfit(x, np.log(gg.CP), 1)[0]))
-    print("median d ln CT / d ln(n D^2) = %.3f, d ln CP / d ln(n D^2) = %.3f" % tuple(np.median(np.array(slopes), axis=0)))
+    # Blade count: the same blade (name, D, P) tested with 2, 3 and 4 blades; least
+    # squares through the origin of ln(C_B / C_2) on ln(B / 2).
+    m = s.groupby(["BladeName", "D", "P", "B"]).agg(ct=("CT", "median"), cp=("CP", "median")).reset_index()
+    two = m[m.B == 2].set_index(["BladeName", "D", "P"])
+    more = m[m.B > 2].merge(two[["ct", "cp"]].reset_index(), on=["BladeName", "D", "P"], suffixes=("", "_2")).dropna()
+    lb = np.log(more.B / 2.0)
+    blade = tuple(float(np.sum(lb * np.log(more[c] / more[c + "_2"])) / np.sum(lb * lb)) for c in ("ct", "cp"))
+    ratio = s.N * u.RPM * (s.D * u.INCH) ** 2 / GENERIC_RE_REFERENCE
+    return {"props": len(g), "low_pd_props": int(low.sum()), "ct": tuple(c_ct), "cp": tuple(c_cp), "blade_exponent": blade,
+            "blade_pairs": len(more),
+            "pd_range": (float(g["pd"].min()), float(g["pd"].max())), "re_exponent": tuple(np.median(np.array(slopes), axis=0)),
+            "re_span": tuple(float(v) for v in ratio.quantile([0.05, 0.5, 0.95, 1.0])), "errors": errors}
+
+
+def fit_generic(root: Path) -> None:
+    f = generic_fit(root)
+    print(f"2-blade props: {f['props']}, P/D {f['pd_range'][0]:.3f}-{f['pd_range'][1]:.3f}")
+    print("GENERIC_CT = ({:.5f}, {:.5f}, {:.5f})  # CT0 = a + b P/D + c (P/D)^2".format(*f["ct"]))
+    print("GENERIC_CP = ({:.5f}, {:.5f}, {:.5f})  # CP0 = a + b P/D + c (P/D)^2".format(*f["cp"]))
+    for name, (mdae, bias) in f["errors"].items():
+        print(f"  {name}: median absolute error {100 * mdae:.1f} %, median bias at P/D < 0.4 ({f['low_pd_props']} props) {100 * bias:+.1f} %")
+    print("GENERIC_BLADE_EXPONENT = ({:.2f}, {:.2f})  # C ~ (B/2)^k, {} multi-blade versions of 2-blade props".format(*f["blade_exponent"], f["blade_pairs"]))
+    print("GENERIC_RE_EXPONENT = ({:.3f}, {:.3f})  # median d ln CT, d ln CP / d ln(n D^2)".format(*f["re_exponent"]))
+    print("n D^2 / reference over the static points: 5 % {:.2f}, median {:.2f}, 95 % {:.2f}, max {:.2f}".format(*f["re_span"]))
 
 
 def fit_fallbacks(root: Path) -> None:
@@ -329,6 +397,8 @@ def main(argv=None) -> int:
         print()
         print("Uncalibrated generic model (UIUC fit only):\n")
         print(markdown(summary(predict(points, "generic", {"carbon": (1.0, 1.0), "other": (1.0, 1.0)}))))
+        print("\nMedian absolute errors [%], shipped calibration in-sample and leave-one-source-out:\n")
+        print(markdown(readme_table(points)))
         return 0
     pred = predict(points, args.prop_model)
     print(f"Motor + propeller model vs bench tables (propeller model: {args.prop_model}; thrust and supply current at the measured rpm and voltage)\n")

@@ -26,7 +26,7 @@ OBJECTIVE_HELP = (
 @click.option("--exhaustive", is_flag=True, help="Brute force: evaluate every combination (same result, slower).")
 @click.option("--explain", "explain_name", metavar="PART", help="Say why the part with this model name is in no build.")
 @click.option("--per-motor", default=2, show_default=True, type=click.IntRange(0, 1000), help="Diversity: at most this many listed builds per motor model (0 = no limit); always one per motor-propeller pair.")
-@click.option("--prop-model", type=click.Choice(["generic", "bemt"]), default="generic", show_default=True,
+@click.option("--prop-model", type=click.Choice(["bemt", "generic"]), default="bemt", show_default=True,
               help="Model for propellers without measured data in the catalog (measured data always wins).")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 def recommend(mission, top, objective, catalog_dir, no_bundled, fmt, plot_path, exhaustive, explain_name, per_motor, prop_model, no_progress):
@@ -34,8 +34,9 @@ def recommend(mission, top, objective, catalog_dir, no_bundled, fmt, plot_path, 
 
     Every build is evaluated with its real parts: the motor's Kv, resistance and no-load
     current (Drela's first-order model) driving the propeller (measured data, else the
-    class-calibrated generic model) on the real pack under sag; masses closed with the
-    mission's structure and wire fractions into the take-off weight (GTOW). A build is
+    blade-element model from its diameter, pitch and blade count) on the real pack
+    under sag; masses closed with the mission's structure and wire fractions into the
+    take-off weight (GTOW). A build is
     listed only if it passes every limit: cells within the motor and ESC ranges, ESC
     continuous >= 1.2 x sustained and >= full-throttle current, ESC burst >= 1.1 x and
     battery C-rating >= 1.1 x full-throttle current, motor max current and power,

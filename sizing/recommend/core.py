@@ -142,7 +142,7 @@ def recommend(
     per_motor: int = PER_MOTOR,
     per_pair: int = 1,
     exhaustive: bool = False,
-    prop_model: str = "generic",
+    prop_model: str = "bemt",
     laws=None,
     progress=None,
     requirements: Requirements | None = None,

@@ -61,7 +61,7 @@ def prepare_parts(
     *,
     performance: pd.DataFrame | None = None,
     laws=None,
-    prop_model: str = "generic",
+    prop_model: str = "bemt",
 ) -> Parts:
     """Arrays of every part and battery configuration, in SI, with fallbacks filled."""
     for kind, df in (("motor", motors), ("propeller", props), ("esc", escs), ("battery", batteries)):

@@ -1,4 +1,4 @@
-"""Static performance of catalog propellers: measured data first, else a generic model.
+"""Static performance of catalog propellers: measured data first, else a rotor model.
 
 For every propeller of a catalog the recommender needs CT and CP (UIUC n-based
 convention) at zero advance ratio over the speeds it may turn at. They come from,
@@ -8,14 +8,21 @@ in this order:
    J = 0 for the same vendor and model, interpolated in log(rpm) and held constant
    outside the measured range. Computed tables (APC PER3, ``measured=False``) are never
    used: they over-predict carbon multirotor propellers by 20-60 %.
-2. ``generic`` (default): :func:`generic_static_coefficients`, a global regression of
-   measured static CT and CP on pitch/diameter, blade count and a Reynolds-like speed
-   term, corrected per propeller class (carbon / other) by :data:`CLASS_CALIBRATION`;
-3. ``bemt`` (on request): the project's blade-element model (``rotorbase.sizing.bemt``) on the
-   generic chord and twist scaled to the propeller's diameter, pitch and blade count,
-   one vectorised solve for all propellers x speeds, times :data:`BEMT_CALIBRATION`.
-   On the bench tables it under-predicts thrust by ~27 % and current by ~38 % (median),
-   against 13-20 % for the calibrated generic model (benchmarks/validate_bench.py).
+2. ``bemt`` (default): the project's blade-element model (``rotorbase.sizing.bemt``) on
+   the generic chord and twist scaled to the propeller's diameter, pitch and blade
+   count, one vectorised solve for all propellers x speeds, times
+   :data:`BEMT_CALIBRATION` (1: none). Nothing of it is fitted on the bench tables of
+   benchmarks/validate_bench.py (1,449 points: T-Motor and KDE tables, CTU, MIT,
+   dronebuildcalc); there its median absolute errors are 9.8 % (thrust) and 9.4 %
+   (supply current), biases -1.3 % and -6.7 % (airfoil model of
+   rotorbase.sizing.airfoil, calibrated on UIUC only). It costs ~1.2 ms per propeller
+   (0.6 s for 500).
+3. ``generic`` (on request, ``--prop-model generic``): :func:`generic_static_coefficients`,
+   a global regression of measured static CT and CP (UIUC) on pitch/diameter, blade
+   count and a Reynolds-like speed term, corrected per propeller class (carbon /
+   other) by :data:`CLASS_CALIBRATION`. On the same bench points its median absolute
+   errors are 7.7 % (thrust) and 9.8 % (current) in-sample, 12.4 % and 12.8 % with the
+   carbon factors fitted leave-one-source-out, 15.3 % and 19.8 % without them.
 
 The tables live on one log-uniform speed grid shared by all propellers, so a lookup is
 an index computation and two gathers (no search), vectorised over any array of
@@ -33,22 +40,42 @@ import pandas as pd
 from rotorbase import units as u
 
 #: Generic static-propeller model, fitted once on the measured J = 0 points of UIUC
-#: volumes 1-2 (189 propellers, 2-4 blades, 2.2-19 in, 1,300-27,000 rpm; Brandt,
-#: Deters, Ananda, Dantsker and Selig, UIUC Propeller Data Site) by
+#: volumes 1-2 (178 two-blade propellers, 2.2-19 in, P/D 0.27-1.29, 1,300-27,000 rpm;
+#: Brandt, Deters, Ananda, Dantsker and Selig, UIUC Propeller Data Site) by
 #: ``python benchmarks/validate_bench.py --fit-generic``. Per propeller (2 blades):
-#: CT0 = a + b (P/D), CP0 = c + d (P/D)^2; median absolute error of these fits 12 % (CT)
-#: and 14 % (CP) over those propellers, the same as a BEMT with a textbook polar.
-GENERIC_CT = (0.05708, 0.07864)
-GENERIC_CP = (0.02097, 0.08101)
-#: Blade count: CT ~ (B/2)**0.6 and CP ~ (B/2)**0.87 (UIUC 3- and 4-blade props).
-GENERIC_BLADE_EXPONENT = (0.6, 0.87)
+#: CT0 = a + b (P/D) + c (P/D)^2 and CP0 = a + b (P/D) + c (P/D)^2, least squares on the
+#: per-propeller median coefficients; median absolute error 11 % (CT) and 14 % (CP).
+#: The thrust law is concave: at static conditions the induced inflow grows with thrust
+#: (momentum theory, lambda ~ sqrt(CT)) and eats into the blade angle, so CT rises less
+#: than linearly with pitch and levels off; a straight line (the previous fit) read
+#: +23 % too high at P/D < 0.4 on UIUC itself, which is where carbon multirotor props sit
+#: (P/D 0.30-0.35), while the quadratic is within +3 % there (CP: -1 %).
+GENERIC_CT = (-0.00535, 0.27206, -0.13786)
+GENERIC_CP = (0.01257, 0.02502, 0.06383)
+#: P/D range of the fit: the ratio is clipped to it, and CT0 is held at its maximum
+#: (P/D = -b / 2c = 0.99) beyond the vertex of the parabola, never extrapolated.
+GENERIC_PD_RANGE = (0.27, 1.29)
+#: Blade count: CT ~ (B/2)**0.66 and CP ~ (B/2)**0.81, least squares through the origin
+#: of ln(C_B / C_2) on ln(B / 2) over the 11 UIUC blades tested with 3 or 4 blades as
+#: well as 2 (da4022, da4052, nr640; --fit-generic). Less than proportional: each blade
+#: works in the others' induced inflow.
+GENERIC_BLADE_EXPONENT = (0.66, 0.81)
 #: Speed (Reynolds) dependence within a propeller, median over UIUC props:
-#: d ln CT / d ln(n D^2) = +0.10, d ln CP / d ln(n D^2) = -0.056, about the median
-#: UIUC point n D^2 = 4472 rpm x (9 in)^2; the ratio is clipped to [0.2, 5] so that the
-#: power law is never extrapolated far beyond the Reynolds numbers it was fitted on.
+#: d ln CT / d ln(n D^2) = +0.104, d ln CP / d ln(n D^2) = -0.056, about the median
+#: UIUC point n D^2 = 4472 rpm x (9 in)^2 (all from --fit-generic).
 GENERIC_RE_EXPONENT = (0.104, -0.056)
 GENERIC_RE_REFERENCE = 4472.0 * u.RPM * (9.0 * u.INCH) ** 2  # [rad/s m^2]
-GENERIC_RE_CLIP = (0.2, 5.0)
+#: Clip of the ratio n D^2 / reference, per coefficient. The UIUC static points span
+#: 0.18-1.8 (5-95 %; --fit-generic prints it). CT: its rise with Reynolds number is the
+#: low-Reynolds softening of the lift slope (laminar separation bubbles), which ends at
+#: the thin-aerofoil slope 2 pi; at the top of the data (ratio 2: chord Reynolds number
+#: ~1e5 at 0.75 R for the median UIUC c/R of 0.15) the UIUC-fitted section of
+#: rotorbase.sizing.airfoil already has 0.97 x 2 pi, so the CT law is held constant
+#: outside the data, [0.2, 2]. CP: its decline is mostly friction drag, which keeps
+#: falling with Reynolds number (that section's cd_min ~ Re^-0.49), so the CP law goes
+#: on to 20 (the largest propellers of the bench validation, 35 in at 5,000 rpm, reach
+#: 17). The old common clip [0.2, 5] let CT rise 10 % beyond the data for large props.
+GENERIC_RE_CLIP = {"ct": (0.2, 2.0), "cp": (0.2, 20.0)}
 
 #: Global multiplicative calibration of the BEMT path. 1.0: the rotor owner's model
 #: (with its own GENERIC_CALIBRATED shape) is used as it is.
@@ -56,19 +83,24 @@ BEMT_CALIBRATION = {"ct": 1.0, "cp": 1.0}
 
 #: Calibration of the generic model per propeller class, (CT factor, CP factor). The
 #: UIUC fit describes mostly plastic sport and slow-flyer propellers ("other": no
-#: correction); carbon multirotor propellers give markedly less thrust and absorb less
-#: power at the same speed. The carbon factors are fitted once on the carbon-propeller
-#: bench tables of benchmarks/validate_bench.py (T-Motor and KDE manufacturer tables,
-#: CTU, MIT; --calibrate: the median measured/predicted thrust ratio gives the CT
-#: factor, the CP factor is the one whose median supply-current ratio is 1) and checked
-#: there by leave-one-source-out cross-validation. Global per class, never per propeller.
-CLASS_CALIBRATION = {"carbon": (0.687, 0.788), "other": (1.0, 1.0)}
+#: correction); thin carbon multirotor propellers (slender blades, low solidity) give
+#: less thrust and absorb less power at the same speed and P/D. The two carbon factors
+#: are the only constants fitted on the bench tables of benchmarks/validate_bench.py
+#: (its carbon propellers: T-Motor and KDE manufacturer tables, CTU, MIT), by
+#: ``python benchmarks/validate_bench.py --calibrate``: the median measured/predicted
+#: thrust ratio gives the CT factor, the CP factor is the one whose median
+#: supply-current ratio is 1; the same command cross-validates them leave-one-source-out.
+#: Global per class, never per propeller.
+CLASS_CALIBRATION = {"carbon": (0.882, 0.861), "other": (1.0, 1.0)}
 
 
 def propeller_class(material) -> np.ndarray:
-    """'carbon' for carbon-fibre propellers (material or model naming CF), else 'other'."""
+    """'carbon' for carbon-fibre propellers (material or model naming CF), else 'other'.
+
+    "polycarbonate" is a plastic (FPV propellers), not carbon fibre.
+    """
     m = pd.Series(material, dtype="string").fillna("").str.lower()
-    return np.where(m.str.contains(r"carbon|\bcf\b", regex=True).to_numpy(dtype=bool), "carbon", "other")
+    return np.where(m.str.contains(r"(?<!poly)carbon|\bcf\b", regex=True).to_numpy(dtype=bool), "carbon", "other")
 
 #: Speed grid of the tables: 300 to 60,000 rpm, log-uniform.
 GRID_MIN_RPM, GRID_MAX_RPM, GRID_POINTS = 300.0, 60000.0, 48
@@ -80,7 +112,8 @@ def generic_static_coefficients(diameter, pitch, blade_count, rotational_speed, 
     Parameters
     ----------
     diameter : numeric           Propeller diameter. [m]
-    pitch : numeric              Geometric pitch; NaN is read as P/D = 0.45. [m]
+    pitch : numeric              Geometric pitch; NaN is read as P/D = 0.45; P/D is
+                                 clipped to :data:`GENERIC_PD_RANGE`. [m]
     blade_count : numeric        Number of blades. [-]
     rotational_speed : numeric   Shaft speed. [rad/s]
     prop_class : array of str    "carbon" / "other" for :data:`CLASS_CALIBRATION`;
@@ -97,11 +130,14 @@ def generic_static_coefficients(diameter, pitch, blade_count, rotational_speed, 
     """
     diameter = np.asarray(diameter, dtype=float)
     ratio = np.asarray(pitch, dtype=float) / diameter
-    ratio = np.where(np.isfinite(ratio), ratio, 0.45)
+    ratio = np.clip(np.where(np.isfinite(ratio), ratio, 0.45), *GENERIC_PD_RANGE)
     blades = np.asarray(blade_count, dtype=float) / 2.0
-    re = np.clip(np.asarray(rotational_speed, dtype=float) * diameter**2 / GENERIC_RE_REFERENCE, *GENERIC_RE_CLIP)
-    ct = (GENERIC_CT[0] + GENERIC_CT[1] * ratio) * blades ** GENERIC_BLADE_EXPONENT[0] * re ** GENERIC_RE_EXPONENT[0]
-    cp = (GENERIC_CP[0] + GENERIC_CP[1] * ratio**2) * blades ** GENERIC_BLADE_EXPONENT[1] * re ** GENERIC_RE_EXPONENT[1]
+    re = np.asarray(rotational_speed, dtype=float) * diameter**2 / GENERIC_RE_REFERENCE
+    a, b, c = GENERIC_CT
+    r_ct = np.minimum(ratio, -b / (2.0 * c)) if c < 0 else ratio
+    ct = (a + b * r_ct + c * r_ct**2) * blades ** GENERIC_BLADE_EXPONENT[0] * np.clip(re, *GENERIC_RE_CLIP["ct"]) ** GENERIC_RE_EXPONENT[0]
+    a, b, c = GENERIC_CP
+    cp = (a + b * ratio + c * ratio**2) * blades ** GENERIC_BLADE_EXPONENT[1] * np.clip(re, *GENERIC_RE_CLIP["cp"]) ** GENERIC_RE_EXPONENT[1]
     if prop_class is not None:
         cls = np.asarray(prop_class)
         carbon = cls == "carbon"
@@ -226,16 +262,17 @@ def _measured_tables(props: pd.DataFrame, performance: pd.DataFrame | None, spee
     return ct, cp
 
 
-def propeller_table(props: pd.DataFrame, performance: pd.DataFrame | None = None, *, model: str = "generic", density=1.225, calibrate: bool = True) -> PropellerTable:
+def propeller_table(props: pd.DataFrame, performance: pd.DataFrame | None = None, *, model: str = "bemt", density=1.225, calibrate: bool = True) -> PropellerTable:
     """Build the CT/CP tables of every propeller of a catalog table.
 
     Parameters
     ----------
     props : DataFrame            Canonical ``propeller`` rows (diameter, pitch, blade_count).
     performance : DataFrame      Canonical ``prop_performance`` rows, or None.
-    model : str                  Model for props without measured data: "generic" (the
-                                 class-calibrated regression, the default: it validates
-                                 best on bench data) or "bemt" (rotorbase.sizing.bemt).
+    model : str                  Model for props without measured data: "bemt"
+                                 (rotorbase.sizing.bemt, the default: it validates best
+                                 out of sample on bench data) or "generic" (the
+                                 class-calibrated regression).
     density : float              Air density for the BEMT solve. [kg/m^3]
     calibrate : bool             Apply :data:`CLASS_CALIBRATION` to the generic model.
     """

@@ -34,7 +34,7 @@ import numpy as np
 
 from rotorbase.errors import RecommendError
 
-from .evaluate import G, LIMIT_NAMES, Parts, Requirements, _full_throttle, _hover, evaluate, first_failure
+from .evaluate import G, LIMIT_NAMES, Parts, Requirements, _full_throttle, _hover, evaluate
 
 OBJECTIVES = ("mass", "hover-time", "cost", "pareto")
 UNKNOWN_COST = 1e12  # cost key offset for builds with an unknown price (ranked last)
@@ -192,6 +192,8 @@ class _Accumulator:
     def add(self, idx, metrics, mask):
         self.idx = [np.concatenate([a, b[mask]]) for a, b in zip(self.idx, idx)]
         for k, v in metrics.items():
+            if k == "first_failure":  # kept builds are feasible: -1
+                continue
             if k == "margins":
                 old = self.metrics.setdefault("margins", {n: np.empty(0) for n in v})
                 self.metrics["margins"] = {n: np.concatenate([old[n], v[n][mask]]) for n in v}
@@ -337,7 +339,7 @@ class _Expander:
         bm, bp, bb = cm[rows], cp_[rows], cb[rows]
         met = _buffers().evaluate(parts, req, bm, bp, be, bb)
         self.evaluated += bm.size
-        fail = first_failure(met["margins"])
+        fail = met["first_failure"]
         for k in np.unique(fail[fail >= 0]):
             self.rejected[LIMIT_NAMES[k]] += int((fail == k).sum())
         ok = fail < 0
@@ -599,7 +601,7 @@ def _brute_force(parts, req, *, objective, top, per_motor, per_pair, progress, k
         flat = np.arange(start, min(total, start + CHUNK), dtype=np.int64)
         im, ip, ib, ie = np.unravel_index(flat, (n_m, n_p, n_b, n_e))
         met = _buffers().evaluate(parts, req, im, ip, ie, ib)
-        fail = first_failure(met["margins"])
+        fail = met["first_failure"]
         for k in np.unique(fail[fail >= 0]):
             rejected[LIMIT_NAMES[k]] += int((fail == k).sum())
         ok = fail < 0
