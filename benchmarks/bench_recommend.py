@@ -170,7 +170,7 @@ def _loop_pass(parts, req, idx, n_loop):
     return time.perf_counter() - t0, time.process_time() - c0
 
 
-def bench_evaluate(parts, req, n_builds, n_loop, repeats=3):
+def bench_evaluate(parts, req, n_builds, n_loop, repeats=5):
     rng = np.random.default_rng(0)
     sizes = (parts.motor["kv"].size, parts.prop["diameter"].size, parts.esc["mass"].size, parts.battery["mass"].size)
     idx = [rng.integers(0, s, n_builds) for s in sizes]
@@ -190,7 +190,7 @@ def bench_evaluate(parts, req, n_builds, n_loop, repeats=3):
         runs["fresh"].append(_vectorised_pass(parts, req, idx, n_builds, False))
         runs["loop"].append(_loop_pass(parts, req, idx, n_loop))
     best = {k: (min(t for t, _ in v), min(c for _, c in v)) for k, v in runs.items()}
-    print(f"(rates per CPU-second of this process, best of {repeats} interleaved runs, single-threaded numpy; "
+    print(f"(rates per CPU-second of this process, best of {repeats} interleaved runs, one thread; "
           "wall-clock rates in brackets: the machine is shared)")
     rate = {k: (n_loop if k == "loop" else n_builds) / c for k, (_, c) in best.items()}
     wall = {k: (n_loop if k == "loop" else n_builds) / t for k, (t, _) in best.items()}

@@ -39,7 +39,8 @@ TWO54 = 18014398509481984.0  # scales subnormals to normal numbers
 MIN_NORMAL = 2.2250738585072014e-308
 EXP_OVERFLOW = 709.782712893384  # ln(largest double)
 EXP_UNDERFLOW = -708.3964185322641  # ln(smallest normal double): below it, 0 (subnormals flushed)
-_JIT = dict(inline="always", error_model="numpy", cache=True)
+# Inlined where used; fused multiply-add allowed (the Horner steps become FMAs).
+_JIT = dict(inline="always", error_model="numpy", cache=True, fastmath={"contract"})
 
 
 @intrinsic

@@ -68,6 +68,10 @@ def recommend(mission, top, objective, catalog_dir, no_bundled, fmt, plot_path, 
             bar = tqdm(total=total, unit=" builds", unit_scale=True, desc="searching", disable=no_progress, leave=False, mininterval=0.5)
         bar.update(n)
 
+    from .evaluate import kernels_cached
+
+    if not kernels_cached():
+        click.echo("compiling the build evaluator for this machine (first run only, about 30 s) ...", err=True)
     try:
         rec = run(m, tables, objective=objective, top=top, per_motor=per_motor, exhaustive=exhaustive, prop_model=prop_model, progress=progress)
     finally:

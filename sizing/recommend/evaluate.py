@@ -50,6 +50,7 @@ middle of the discharge, under sag; at the end of the discharge the margins are 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 
 import numba
@@ -292,7 +293,10 @@ def _cells_margin(s, lo, hi, vmax, cell_max_voltage):
 # The arithmetic is the one the docstring above describes, in the same order as the
 # plain-Python reference of benchmarks/bench_recommend.py (checked there to 1e-9);
 # NaN and infinity propagate as in numpy (error_model="numpy": x / 0 is inf, not an error).
-_JIT = dict(cache=True, error_model="numpy", nogil=True)
+# fastmath={"contract"} lets LLVM fuse a * b + c into one FMA instruction (one rounding
+# instead of two; NaN and infinity semantics unchanged): about 15 % faster, the results
+# move by an ulp or so.
+_JIT = dict(cache=True, error_model="numpy", nogil=True, fastmath={"contract"})
 _INLINE = dict(_JIT, inline="always")
 
 
@@ -442,12 +446,19 @@ def _full_batch(cnt, base, kv, rm, i0a, i0b, kq0, kt0, v_oc, r_b, r_esc, iterati
         cf[j] = (aux / v_safe * rb - vo) * -2.0
         w[j] = kv[j] * 0.8 * vo
     for it in range(iterations):
-        for j in range(cnt):
+        for j in range(cnt):  # table interval of ln(omega), as _locate_all
             if it > 0:
                 wpp[j] = wp[j]
-            wp[j] = w[j]
-            t3[j] = _log(w[j])
-        _locate_all(t3, base, kidx, f, cnt, inv, off, gmax)
+            wj = w[j]
+            wp[j] = wj
+            x = _log(wj) * inv + off
+            if x < 0.0:
+                x = 0.0
+            if x > gmax:
+                x = gmax
+            k = np.int64(x) if x == x else np.int64(0)
+            kidx[j] = base[j] + k
+            f[j] = x - np.float64(k)
         _take2(dcpf, cpf, kidx, t1, t2, cnt)
         for j in range(cnt):
             cp = f[j] * t1[j] + t2[j]
@@ -551,6 +562,7 @@ def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, base, ctf, cpf, dctf, dcpf, sc,
     """Every output of :func:`evaluate` for each build j, written into o[k][j], mg[k][j]
     and fail[j] (index of the first failing limit, -1 when feasible)."""
     n, aux, cell_v, G_ = sc[S_N], sc[S_AUX], sc[S_CELLV], G
+    n_grid = ctf.size // max(P.shape[1], 1)  # table rows are base = p x grid size
     kidx = np.empty(BATCH, dtype=np.int64)
     bs = np.empty(BATCH, dtype=np.int64)
     S = np.empty((48, BATCH))
@@ -568,7 +580,7 @@ def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, base, ctf, cpf, dctf, dcpf, sc,
         mass = o[0][start:stop]
         for j in range(cnt):  # the part values, gathered once per batch
             m, p, e, b = mi[j], pi[j], ei[j], bi[j]
-            bs[j] = base[p]
+            bs[j] = p * n_grid
             S[KV, j], S[RM, j], S[I0A, j], S[I0B, j] = M[M_KV, m], M[M_RM, m], M[M_I0A, m], M[M_I0B, m]
             S[KQ0, j], S[KT0, j], S[LNKT0, j], S[HLNCT, j] = P[P_KQ0, p], P[P_KT0, p], P[P_LNKT0, p], P[P_HLNCT, p]
             S[RE, j], S[VO, j], S[RB, j] = E[E_R, e], B[B_V, b], B[B_R, b]
@@ -698,6 +710,16 @@ def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, base, ctf, cpf, dctf, dcpf, sc,
             for j in range(cnt):
                 if mk[j] < 0.0:
                     fl[j] = k
+
+
+def kernels_cached() -> bool:
+    """Whether the compiled kernels are cached on disk already (a hint for the CLI's
+    "compiling" message: numba still checks the cache against this machine; False when
+    unsure)."""
+    try:
+        return all(os.path.exists(k._cache._cache_file._index_path) for k in (_evaluate_kernel, _hover_kernel, _full_kernel))
+    except AttributeError:  # numba internals moved: say nothing rather than guess
+        return False
 
 
 def _flat(*arrays, dtype=float):
