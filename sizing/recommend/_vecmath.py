@@ -138,17 +138,18 @@ def _exp_array(x, out):
         out[i] = exp(x[i])
 
 
-def log_array(x) -> np.ndarray:
-    """:func:`log` over an array (for tests and benchmarks)."""
+def _over(kernel, x) -> np.ndarray:
     x = np.ascontiguousarray(x, dtype=float).ravel()
     out = np.empty_like(x)
-    _log_array(x, out)
+    kernel(x, out)
     return out
+
+
+def log_array(x) -> np.ndarray:
+    """:func:`log` over an array (for tests and benchmarks)."""
+    return _over(_log_array, x)
 
 
 def exp_array(x) -> np.ndarray:
     """:func:`exp` over an array (for tests and benchmarks)."""
-    x = np.ascontiguousarray(x, dtype=float).ravel()
-    out = np.empty_like(x)
-    _exp_array(x, out)
-    return out
+    return _over(_exp_array, x)

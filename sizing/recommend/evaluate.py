@@ -356,6 +356,14 @@ def _take(src, idx, out, cnt):
 
 
 @numba.njit(**_INLINE)
+def _take_motor(M, mi, kv, rm, i0a, i0b, cnt):
+    """The motor values the operating points need, gathered for a batch."""
+    for j in range(cnt):
+        m = mi[j]
+        kv[j], rm[j], i0a[j], i0b[j] = M[M_KV, m], M[M_RM, m], M[M_I0A, m], M[M_I0B, m]
+
+
+@numba.njit(**_INLINE)
 def _take2(src_a, src_b, idx, out_a, out_b, cnt):
     """Two gathers at the same indices."""
     for j in range(cnt):
@@ -512,18 +520,15 @@ def _bus(power, v_oc, r_b):
 @numba.njit(**_JIT)
 def _hover_kernel(im, ip, thrust, r_esc, extra, has_extra, M, P, base, ctf, cpf, dctf, dcpf, sc, w_out, i_out, v_out, p_out):
     kidx = np.empty(BATCH, dtype=np.int64)
+    bs = np.empty(BATCH, dtype=np.int64)
     S = np.empty((12, BATCH))
     for start in range(0, im.size, BATCH):
         stop = min(start + BATCH, im.size)
         cnt = stop - start
         mi, pi = im[start:stop], ip[start:stop]
-        bs = kidx.copy()
         for j in range(cnt):
             bs[j] = base[pi[j]]
-        _take(M[M_KV], mi, S[2], cnt)
-        _take(M[M_RM], mi, S[3], cnt)
-        _take(M[M_I0A], mi, S[4], cnt)
-        _take(M[M_I0B], mi, S[5], cnt)
+        _take_motor(M, mi, S[2], S[3], S[4], S[5], cnt)
         _take(P[P_KQ0], pi, S[6], cnt)
         _take(P[P_LNKT0], pi, S[7], cnt)
         _take(P[P_HLNCT], pi, S[8], cnt)
@@ -546,10 +551,7 @@ def _full_kernel(im, ip, v_oc, r_b, r_esc, iterations, M, P, base, ctf, cpf, dct
         mi, pi = im[start:stop], ip[start:stop]
         for j in range(cnt):
             bs[j] = base[pi[j]]
-        _take(M[M_KV], mi, S[0], cnt)
-        _take(M[M_RM], mi, S[1], cnt)
-        _take(M[M_I0A], mi, S[2], cnt)
-        _take(M[M_I0B], mi, S[3], cnt)
+        _take_motor(M, mi, S[0], S[1], S[2], S[3], cnt)
         _take(P[P_KQ0], pi, S[4], cnt)
         _take(P[P_KT0], pi, S[5], cnt)
         _full_batch(cnt, bs, S[0], S[1], S[2], S[3], S[4], S[5], v_oc[start:stop], r_b[start:stop], r_esc[start:stop], iterations,
