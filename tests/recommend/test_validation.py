@@ -48,6 +48,7 @@ def test_every_source_is_read(points):
 
 def test_in_sample_median_errors(vb, points):
     s = vb.summary(vb.predict(points, "generic"))
+    # Measured 7.7 % and 9.8 %: about a point of slack, so a regression shows.
     assert s.loc["all", "thrust MdAE [%]"] <= 9.0
     assert s.loc["all", "current MdAE [%]"] <= 11.0
 
@@ -55,6 +56,7 @@ def test_in_sample_median_errors(vb, points):
 @pytest.mark.slow
 def test_cross_validated_median_errors_meet_the_aim(vb, points):
     s = vb.cross_validation(points)
+    # The aim (15 %), on the honest figure; measured 12.4 % and 12.8 %.
     assert s.loc["all", "thrust MdAE [%]"] <= 15.0
     assert s.loc["all", "current MdAE [%]"] <= 15.0
 
@@ -62,6 +64,7 @@ def test_cross_validated_median_errors_meet_the_aim(vb, points):
 @pytest.mark.slow
 def test_bemt_path_meets_the_aim(vb, points):
     s = vb.summary(vb.predict(points, "bemt"))
+    # The default model, fitted on nothing here: the aim (15 %); measured 9.8 % and 9.4 %.
     assert s.loc["all", "thrust MdAE [%]"] <= 15.0
     assert s.loc["all", "current MdAE [%]"] <= 15.0
 
