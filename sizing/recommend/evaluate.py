@@ -341,7 +341,7 @@ def _cells(s, lo, hi, vmax, cell_v):
 #: Builds per batch inside the compiled kernels. Each stage of the evaluation runs over a
 #: whole batch before the next, as short loops over contiguous scratch arrays that LLVM
 #: vectorises (SIMD, with the vectorisable log/exp of :mod:`._vecmath`); the table and
-#: part lookups are separate gather loops. The batch's scratch arrays (~48 x BATCH
+#: part lookups are separate gather loops. The batch's scratch arrays (~35 x BATCH
 #: doubles) stay in the L2 cache. 960 measured best on the reference machine (AMD EPYC,
 #: AVX-512): 768-1152 are within noise, powers of two (256, 512, 1024) are 10-30 %
 #: slower (cache-set conflicts between the scratch rows).
@@ -560,21 +560,21 @@ def _full_kernel(im, ip, v_oc, r_b, r_esc, iterations, M, P, base, ctf, cpf, dct
 
 
 @numba.njit(**_JIT)
-def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, base, ctf, cpf, dctf, dcpf, sc, seg, cells_m, cells_e, esc_direct, cost_unknown, o, mg, fail):
+def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, ctf, cpf, dctf, dcpf, sc, seg, cells_m, cells_e, esc_direct, cost_unknown, o, mg, fail):
     """Every output of :func:`evaluate` for each build j, written into o[k][j], mg[k][j]
     and fail[j] (index of the first failing limit, -1 when feasible)."""
     n, aux, cell_v, G_ = sc[S_N], sc[S_AUX], sc[S_CELLV], G
-    n_grid = ctf.size // max(P.shape[1], 1)  # table rows are base = p x grid size
+    n_grid = ctf.size // max(P.shape[1], 1)  # propeller p's table starts at p x grid size
     kidx = np.empty(BATCH, dtype=np.int64)
     bs = np.empty(BATCH, dtype=np.int64)
-    S = np.empty((48, BATCH))
+    S = np.empty((33, BATCH))
     zero = np.zeros(BATCH)
     okh = np.empty(BATCH, dtype=np.bool_)
     fp = np.empty(BATCH, dtype=np.bool_)
     # Rows of S: part values gathered once per batch, then the stage results.
     KV, RM, I0A, I0B, KQ0, KT0, LNKT0, HLNCT, RE, VO, RB = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10
-    LT, Z, WH, IMH, VMH, PH, WF, IF, TF, PF, IBH, CHG, SUS, EXTRA, WS, IMS, VS, PS = 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28
-    X0 = 29  # 29..47: scratch of the stage functions
+    LT, Z, VMH, PH, PF, IBH, CHG, SUS, EXTRA, WS, IMS, VS, PS = 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23
+    X0 = 24  # 24..32: scratch of the stage functions and the margins' gathered ratings
     for start in range(0, im.size, BATCH):
         stop = min(start + BATCH, im.size)
         cnt = stop - start
@@ -594,8 +594,7 @@ def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, base, ctf, cpf, dctf, dcpf, sc,
             lt[j] = x
             z[j] = 0.5 * x - S[HLNCT, j]
         # Hover at take-off weight (the reported hover point) and full throttle at the
-        # nominal voltage under sag.
-        # The stage functions write straight into the outputs where they can.
+        # nominal voltage under sag, written straight into the outputs where they can.
         o_ht, o_wh, o_ic, o_imh, o_thr, o_ph, o_us = o[1][start:stop], o[2][start:stop], o[3][start:stop], o[4][start:stop], o[5][start:stop], o[6][start:stop], o[13][start:stop]
         o_if, o_tf, o_tw, o_wf, o_tip, o_chg = o[7][start:stop], o[8][start:stop], o[9][start:stop], o[10][start:stop], o[11][start:stop], o[12][start:stop]
         _hover_batch(cnt, lt, z, bs, S[KV], S[RM], S[I0A], S[I0B], S[KQ0], S[RE], zero, False, ctf, cpf, dctf, dcpf, sc,
@@ -818,7 +817,7 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
         margins = {k: np.empty(size) for k in LIMIT_NAMES}
         fail = np.empty(size, dtype=np.int16)
     cost_unknown = bool(d.price_unknown or np.isnan(esc[E_PRICE]).all())
-    _evaluate_kernel(im, ip, ie, ib, d.motor, d.prop, esc, d.battery, d.base, *d.tables(), d.scalars, d.segments,
+    _evaluate_kernel(im, ip, ie, ib, d.motor, d.prop, esc, d.battery, *d.tables(), d.scalars, d.segments,
                      d.cells_motor, d.cells_esc, esc_override is not None, cost_unknown,
                      tuple(out[k] for k in OUTPUTS), tuple(margins[k] for k in LIMIT_NAMES), fail)
     res = {k: v.reshape(shape) for k, v in out.items()}
