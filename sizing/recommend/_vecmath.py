@@ -43,6 +43,21 @@ EXP_UNDERFLOW = -708.3964185322641  # ln(smallest normal double): below it, 0 (s
 _JIT = dict(inline="always", error_model="numpy", cache=True, fastmath={"contract"})
 
 
+def compiled(**options):
+    """``numba.njit(**options)``, falling back to no on-disk cache where none is writable.
+
+    numba caches next to the module or in the user's cache directory; when neither is
+    writable (a read-only install, no home directory) ``cache=True`` would refuse the
+    function at import. Then it is compiled in memory, on each run's first use.
+    """
+    def wrap(func):
+        try:
+            return numba.njit(**options)(func)
+        except RuntimeError:  # "cannot cache function ...: no locator available"
+            return numba.njit(**dict(options, cache=False))(func)
+    return wrap
+
+
 @intrinsic
 def _bits(typingctx, x):
     """The IEEE 754 bit pattern of a float64, as int64 (an LLVM bitcast: no instruction)."""
@@ -59,7 +74,7 @@ def _float(typingctx, b):
     return types.float64(types.int64), codegen
 
 
-@numba.njit(**_JIT)
+@compiled(**_JIT)
 def exp(x):
     """e**x, vectorisable (see the module docstring for accuracy and special values)."""
     k = math.floor(x * INV_LN2 + 0.5)
@@ -92,7 +107,7 @@ def exp(x):
     return y
 
 
-@numba.njit(**_JIT)
+@compiled(**_JIT)
 def log(x):
     """Natural logarithm, vectorisable (see the module docstring)."""
     sub = x < MIN_NORMAL
@@ -126,13 +141,13 @@ def log(x):
     return y
 
 
-@numba.njit(error_model="numpy", cache=True)
+@compiled(error_model="numpy", cache=True)
 def _log_array(x, out):
     for i in range(x.size):
         out[i] = log(x[i])
 
 
-@numba.njit(error_model="numpy", cache=True)
+@compiled(error_model="numpy", cache=True)
 def _exp_array(x, out):
     for i in range(x.size):
         out[i] = exp(x[i])

@@ -53,13 +53,13 @@ import math
 import os
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 from numba import literal_unroll
 
 from rotorbase import units as u
 from rotorbase.sizing import motor as mm
 
+from ._vecmath import compiled
 from ._vecmath import exp as _exp
 from ._vecmath import log as _log
 
@@ -300,19 +300,19 @@ _JIT = dict(cache=True, error_model="numpy", nogil=True, fastmath={"contract"})
 _INLINE = dict(_JIT, inline="always")
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _maxp(a, b):
     """max(a, b) propagating NaN (numpy.maximum)."""
     return a if (a >= b or a != a) else b
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _minp(a, b):
     """min(a, b) propagating NaN (numpy.minimum)."""
     return a if (a <= b or a != a) else b
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _fmin(a, b):
     """min(a, b) ignoring a NaN (numpy.fmin)."""
     if a != a:
@@ -322,7 +322,7 @@ def _fmin(a, b):
     return a if a <= b else b
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _range(x, lo, hi, rtol):
     """Relative margin of x inside [lo, hi] (NaN bounds are not checked; both NaN: NaN)."""
     lo_ok, hi_ok = math.isfinite(lo), math.isfinite(hi)
@@ -333,7 +333,7 @@ def _range(x, lo, hi, rtol):
     return _minp(up, down)
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _cells(s, lo, hi, vmax, cell_v):
     return _fmin(_range(s, lo, hi, 0.0), vmax / (s * cell_v) - 1.0)
 
@@ -348,14 +348,14 @@ def _cells(s, lo, hi, vmax, cell_v):
 BATCH = 960
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _take(src, idx, out, cnt):
     """out[j] = src[idx[j]] for j < cnt (a gather; kept out of the SIMD loops)."""
     for j in range(cnt):
         out[j] = src[idx[j]]
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _take_motor(M, mi, kv, rm, i0a, i0b, cnt):
     """The motor values the operating points need, gathered for a batch."""
     for j in range(cnt):
@@ -363,7 +363,7 @@ def _take_motor(M, mi, kv, rm, i0a, i0b, cnt):
         kv[j], rm[j], i0a[j], i0b[j] = M[M_KV, m], M[M_RM, m], M[M_I0A, m], M[M_I0B, m]
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _take2(src_a, src_b, idx, out_a, out_b, cnt):
     """Two gathers at the same indices."""
     for j in range(cnt):
@@ -372,7 +372,7 @@ def _take2(src_a, src_b, idx, out_a, out_b, cnt):
         out_b[j] = src_b[k]
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _locate_all(z, base, kidx, f, cnt, inv, off, gmax):
     """Flat table index and fraction of ln-speeds z (clamped to the table; NaN gives NaN)."""
     for j in range(cnt):
@@ -386,12 +386,12 @@ def _locate_all(z, base, kidx, f, cnt, inv, off, gmax):
         f[j] = x - np.float64(k)
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _no_load(w, i0a, i0b, alpha):
     return (math.sqrt(w) if alpha == 0.5 else _exp(alpha * _log(w))) * i0a + i0b
 
 
-@numba.njit(**_JIT)
+@compiled(**_JIT)
 def _hover_batch(cnt, lt, z, base, kv, rm, i0a, i0b, kq0, r_esc, extra, has_extra, ctf, cpf, dctf, dcpf, sc,
                  w, cur, vm, pw, kidx, f, res, t1, t2):
     """Motor-side hover points of ``cnt`` items (static rotor + extra shaft power [W]).
@@ -429,7 +429,7 @@ def _hover_batch(cnt, lt, z, base, kv, rm, i0a, i0b, kq0, r_esc, extra, has_extr
         pw[j] = (c * r_esc[j] + v) * c
 
 
-@numba.njit(**_JIT)
+@compiled(**_JIT)
 def _full_batch(cnt, base, kv, rm, i0a, i0b, kq0, kt0, v_oc, r_b, r_esc, iterations, ctf, cpf, dctf, dcpf, sc,
                 w, cur, thrust, pw, kidx, f, wp, rt, cf, t1, t2, t3, t4, wpp):
     """Full-throttle points of ``cnt`` items: quadratic in omega with CP and I0 frozen,
@@ -506,7 +506,7 @@ def _full_batch(cnt, base, kv, rm, i0a, i0b, kq0, kt0, v_oc, r_b, r_esc, iterati
         pw[j] = (ww / kv[j] + c * rm[j]) * c
 
 
-@numba.njit(**_INLINE)
+@compiled(**_INLINE)
 def _bus(power, v_oc, r_b):
     """Battery current and bus voltage for a total power drawn (sag): P = (V_oc - R I) I."""
     disc = r_b * power * -4.0 + v_oc * v_oc
@@ -517,7 +517,7 @@ def _bus(power, v_oc, r_b):
     return current, v_oc - r_b * current, ok
 
 
-@numba.njit(**_JIT)
+@compiled(**_JIT)
 def _hover_kernel(im, ip, thrust, r_esc, extra, has_extra, M, P, base, ctf, cpf, dctf, dcpf, sc, w_out, i_out, v_out, p_out):
     kidx = np.empty(BATCH, dtype=np.int64)
     bs = np.empty(BATCH, dtype=np.int64)
@@ -540,7 +540,7 @@ def _hover_kernel(im, ip, thrust, r_esc, extra, has_extra, M, P, base, ctf, cpf,
                      w_out[start:stop], i_out[start:stop], v_out[start:stop], p_out[start:stop], kidx, S[9], S[10], S[11], S[7])
 
 
-@numba.njit(**_JIT)
+@compiled(**_JIT)
 def _full_kernel(im, ip, v_oc, r_b, r_esc, iterations, M, P, base, ctf, cpf, dctf, dcpf, sc, w_out, i_out, t_out, p_out):
     kidx = np.empty(BATCH, dtype=np.int64)
     bs = np.empty(BATCH, dtype=np.int64)
@@ -559,7 +559,7 @@ def _full_kernel(im, ip, v_oc, r_b, r_esc, iterations, M, P, base, ctf, cpf, dct
                     kidx, S[6], S[7], S[8], S[9], S[10], S[11], S[12], S[13], S[14])
 
 
-@numba.njit(**_JIT)
+@compiled(**_JIT)
 def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, ctf, cpf, dctf, dcpf, sc, seg, cells_m, cells_e, esc_direct, cost_unknown, o, mg, fail):
     """Every output of :func:`evaluate` for each build j, written into o[k][j], mg[k][j]
     and fail[j] (index of the first failing limit, -1 when feasible)."""

@@ -43,3 +43,20 @@ def test_log_exp_round_trip(x):
     # exp(log x) returns x to a few ulp of log's magnitude (the error of log x times x).
     y = V.exp_array([V.log_array([x])[0]])[0]
     assert y == pytest.approx(x, rel=2e-16 * max(1.0, abs(np.log(x))) * 4)
+
+
+def test_kernels_compile_without_a_writable_cache(monkeypatch):
+    """A read-only install: numba finds no cache location and the function is compiled
+    in memory instead of being refused at import."""
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None)
+    if impl is None or not hasattr(impl, "_locator_classes"):
+        pytest.skip("this numba keeps its cache locators elsewhere: the read-only case cannot be simulated")
+    monkeypatch.setattr(impl, "_locator_classes", [])  # no writable cache location anywhere
+
+    @V.compiled(cache=True, error_model="numpy")
+    def twice(x):
+        return 2.0 * x
+
+    assert twice(1.5) == 3.0
