@@ -356,11 +356,13 @@ def _take(src, idx, out, cnt):
 
 
 @compiled(**_INLINE)
-def _take_motor(M, mi, kv, rm, i0a, i0b, cnt):
-    """The motor values the operating points need, gathered for a batch."""
+def _take_drive(M, P, base, mi, pi, bs, kv, rm, i0a, i0b, kq0, cnt):
+    """What both operating points need of a batch's motor-propeller pairs: the start of
+    each propeller's table, the motor's Kv, Rm, no-load coefficients, the torque constant."""
     for j in range(cnt):
-        m = mi[j]
-        kv[j], rm[j], i0a[j], i0b[j] = M[M_KV, m], M[M_RM, m], M[M_I0A, m], M[M_I0B, m]
+        m, p = mi[j], pi[j]
+        bs[j] = base[p]
+        kv[j], rm[j], i0a[j], i0b[j], kq0[j] = M[M_KV, m], M[M_RM, m], M[M_I0A, m], M[M_I0B, m], P[P_KQ0, p]
 
 
 @compiled(**_INLINE)
@@ -526,10 +528,7 @@ def _hover_kernel(im, ip, thrust, r_esc, extra, has_extra, M, P, base, ctf, cpf,
         stop = min(start + BATCH, im.size)
         cnt = stop - start
         mi, pi = im[start:stop], ip[start:stop]
-        for j in range(cnt):
-            bs[j] = base[pi[j]]
-        _take_motor(M, mi, S[2], S[3], S[4], S[5], cnt)
-        _take(P[P_KQ0], pi, S[6], cnt)
+        _take_drive(M, P, base, mi, pi, bs, S[2], S[3], S[4], S[5], S[6], cnt)
         _take(P[P_LNKT0], pi, S[7], cnt)
         _take(P[P_HLNCT], pi, S[8], cnt)
         for j in range(cnt):
@@ -549,10 +548,7 @@ def _full_kernel(im, ip, v_oc, r_b, r_esc, iterations, M, P, base, ctf, cpf, dct
         stop = min(start + BATCH, im.size)
         cnt = stop - start
         mi, pi = im[start:stop], ip[start:stop]
-        for j in range(cnt):
-            bs[j] = base[pi[j]]
-        _take_motor(M, mi, S[0], S[1], S[2], S[3], cnt)
-        _take(P[P_KQ0], pi, S[4], cnt)
+        _take_drive(M, P, base, mi, pi, bs, S[0], S[1], S[2], S[3], S[4], cnt)
         _take(P[P_KT0], pi, S[5], cnt)
         _full_batch(cnt, bs, S[0], S[1], S[2], S[3], S[4], S[5], v_oc[start:stop], r_b[start:stop], r_esc[start:stop], iterations,
                     ctf, cpf, dctf, dcpf, sc, w_out[start:stop], i_out[start:stop], t_out[start:stop], p_out[start:stop],
@@ -560,11 +556,10 @@ def _full_kernel(im, ip, v_oc, r_b, r_esc, iterations, M, P, base, ctf, cpf, dct
 
 
 @compiled(**_JIT)
-def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, ctf, cpf, dctf, dcpf, sc, seg, cells_m, cells_e, esc_direct, cost_unknown, o, mg, fail):
+def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, base, ctf, cpf, dctf, dcpf, sc, seg, cells_m, cells_e, esc_direct, cost_unknown, o, mg, fail):
     """Every output of :func:`evaluate` for each build j, written into o[k][j], mg[k][j]
     and fail[j] (index of the first failing limit, -1 when feasible)."""
     n, aux, cell_v, G_ = sc[S_N], sc[S_AUX], sc[S_CELLV], G
-    n_grid = ctf.size // max(P.shape[1], 1)  # propeller p's table starts at p x grid size
     kidx = np.empty(BATCH, dtype=np.int64)
     bs = np.empty(BATCH, dtype=np.int64)
     S = np.empty((33, BATCH))
@@ -582,7 +577,7 @@ def _evaluate_kernel(im, ip, ie, ib, M, P, E, B, ctf, cpf, dctf, dcpf, sc, seg, 
         mass = o[0][start:stop]
         for j in range(cnt):  # the part values, gathered once per batch
             m, p, e, b = mi[j], pi[j], ei[j], bi[j]
-            bs[j] = p * n_grid
+            bs[j] = base[p]
             S[KV, j], S[RM, j], S[I0A, j], S[I0B, j] = M[M_KV, m], M[M_RM, m], M[M_I0A, m], M[M_I0B, m]
             S[KQ0, j], S[KT0, j], S[LNKT0, j], S[HLNCT, j] = P[P_KQ0, p], P[P_KT0, p], P[P_LNKT0, p], P[P_HLNCT, p]
             S[RE, j], S[VO, j], S[RB, j] = E[E_R, e], B[B_V, b], B[B_R, b]
@@ -817,7 +812,7 @@ def evaluate(parts: Parts, req: Requirements, im, ip, ie, ib, *, esc_override=No
         margins = {k: np.empty(size) for k in LIMIT_NAMES}
         fail = np.empty(size, dtype=np.int16)
     cost_unknown = bool(d.price_unknown or np.isnan(esc[E_PRICE]).all())
-    _evaluate_kernel(im, ip, ie, ib, d.motor, d.prop, esc, d.battery, *d.tables(), d.scalars, d.segments,
+    _evaluate_kernel(im, ip, ie, ib, d.motor, d.prop, esc, d.battery, d.base, *d.tables(), d.scalars, d.segments,
                      d.cells_motor, d.cells_esc, esc_override is not None, cost_unknown,
                      tuple(out[k] for k in OUTPUTS), tuple(margins[k] for k in LIMIT_NAMES), fail)
     res = {k: v.reshape(shape) for k, v in out.items()}
